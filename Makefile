@@ -78,6 +78,22 @@ $(RUNS)/creep_k/.done: setup engines/*.py yade_scripts/glen_creep.py data/creep_
 $(FIG)/creep_K_study.png: $(RUNS)/creep_k/.done analysis/creep_k_plot.py
 	$(PY) analysis/creep_k_plot.py out=$(RUNS)/creep_k/k_study.csv fig=$@ $(CREEPK_RUNS)
 
+# ---------------------------------------------------------------- Figs. 2 and 3A: calving (issue 4)
+# make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py defaults,
+# 30 m block in 20 m of water, 40 s), then the snapshots (first seed) and the fragment spectra with
+# the Eq. 2 fits (table runs/calving/fits.md).  About 10 min on 2 cores.
+CALVING_RUNS := $(RUNS)/calving/seed1 $(RUNS)/calving/seed2 $(RUNS)/calving/seed3
+.PHONY: fig2 fig3a
+fig2: $(FIG)/fig2_calving.png
+fig3a: $(FIG)/fig3a_fragments.png
+$(RUNS)/calving/.done: setup engines/*.py yade_scripts/calving.py data/calving.table
+	$(PY) -m engines.batch data/calving.table yade_scripts/calving.py jobs=2
+	touch $@
+$(FIG)/fig2_calving.png: $(RUNS)/calving/.done analysis/calving_figures.py
+	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,40 $(RUNS)/calving/seed1
+$(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done analysis/calving_figures.py analysis/fragments.py analysis/powerlaw_fit.py
+	$(PY) analysis/calving_figures.py fig3a=$@ table=$(RUNS)/calving/fits.md $(CALVING_RUNS)
+
 # ---------------------------------------------------------------- studies
 bench: setup
 	$(PY) -m engines.bench

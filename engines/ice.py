@@ -138,7 +138,7 @@ def build(O, packing, micro, vals, damping):
             "newton": newton, "ip2": ip2, "floor_id": floor_id}
 
 
-def bond(O, scene, packing, porosity=0.0, seed=0):
+def bond(O, scene, packing, porosity=0.0, seed=0, weibull=0.0):
     """Freeze the block: one step of zero length creates a bond on every touching
     pair, then every bond is put at rest (``unp`` = current overlap) and new
     contacts stop bonding.  (The integrator stays on for that step: switching it
@@ -162,9 +162,18 @@ def bond(O, scene, packing, porosity=0.0, seed=0):
     got = set(pairs)
     if got != expected:
         raise RuntimeError(f"YADE bonded {len(got)} pairs, the packing has {len(expected)}")
+    order = sorted(pairs)
+    if weibull > 0:
+        # bond strengths drawn from a Weibull distribution of modulus m scaled to
+        # mean 1 (stream seeded apart from the porosity one so each knob alone
+        # keeps the other's draws)
+        w = weibull_factors(len(order), weibull, seed)
+        for (a, b), f in zip(order, w):
+            ph = O.interactions[a, b].phys
+            ph.normalAdhesion *= float(f)
+            ph.shearAdhesion *= float(f)
     if porosity > 0:
         rng = np.random.default_rng(seed)
-        order = sorted(pairs)
         kill = rng.random(len(order)) < porosity
         for (a, b), k in zip(order, kill):
             if k:
@@ -173,8 +182,71 @@ def bond(O, scene, packing, porosity=0.0, seed=0):
     return len(pairs)
 
 
+def weibull_factors(n, m, seed):
+    """n bond-strength factors from a Weibull distribution of modulus m, mean 1
+    (stream seeded apart from the porosity draw, so each knob keeps the other's)."""
+    rng = np.random.default_rng([seed, 7])
+    return rng.weibull(m, n) / math.gamma(1.0 + 1.0 / m)
+
+
 def break_bond(i):
     """Break a bond from Python into the state the law leaves after a failure."""
     i.phys.cohesionBroken = True
     i.phys.normalAdhesion = 0.0
     i.phys.shearAdhesion = 0.0
+
+
+def cryostatic_bond_force(p, cell_volume, a, dim):
+    """Compressive force [N] in every bond of a lattice under the isotropic stress -p.
+
+    For a lattice whose interior particle stands for ``cell_volume`` and has
+    N_b = 6 (2D triangular) or 12 (3D HCP) bonds of length a, the virial stress is
+    sigma = (1/V) sum_{N_b/2 bonds} f a n(x)n, and sum_{N_b} n(x)n = (N_b/dim) I, so an
+    isotropic -p needs f = 2 dim p V / (N_b a)."""
+    nb = 6 if dim == 2 else 12
+    return 2.0 * dim * np.asarray(p) * cell_volume / (nb * a)
+
+
+def cryostatic_pressure(z, layers, rho, g, level=None, rho_w=0.0, radius=0.0):
+    """Isotropic pressure the lattice carries in creep-relaxed (cryostatic) ice [Pa].
+
+    Ice whose deviatoric stresses have relaxed by creep is at sigma = -rho g depth I.
+    Buoyancy is a body force in this model, so the lattice carries the effective
+    stress.  Summed over the particle layers above z (heights ``layers``, spacing
+    h): p(z) = g h sum_{z_k > z} (rho - rho_w f_k), f_k the submerged fraction of a
+    sphere of ``radius`` centred at z_k (the water engine's cap rule), so each layer's
+    net weight is carried exactly.  Clipped at 0 (never tension)."""
+    layers = np.sort(np.asarray(layers, dtype=float))
+    h = float(np.diff(layers).mean()) if len(layers) > 1 else 2.0 * radius
+    if level is not None:
+        hs = np.clip(level - (layers - radius), 0.0, 2.0 * radius)
+        f = hs * hs * (3.0 * radius - hs) / (4.0 * radius ** 3)
+    else:
+        f = np.zeros_like(layers)
+    net = g * h * (rho - rho_w * f)                  # per layer [Pa]
+    above = np.concatenate([np.cumsum(net[::-1])[::-1], [0.0]])   # above[k] = sum over layers >= k
+    k = np.searchsorted(layers, np.asarray(z, dtype=float), side="right")
+    return np.clip(above[k], 0.0, None)
+
+
+def prestress(O, scene, packing, rho, g, level=None, rho_w=0.0):
+    """Put every intact bond at the cryostatic compression of its depth (``unp``
+    shifted so the bond's normal force is the cryostatic bond force).  Interior
+    particles then start in equilibrium under gravity (and buoyancy); free faces
+    do not, which is the instability a terminus has once the ice or water that
+    held its face is gone.  Returns the largest bond force [N]."""
+    n = len(scene["ids"])
+    zs = packing.pos[:, 2]
+    layers = np.unique(np.round(zs / (0.01 * packing.a))) * 0.01 * packing.a
+    radius = float(np.median(scene["radius"]))
+    vol = float(np.median(scene["mass"])) / rho
+    fmax = 0.0
+    for i in O.interactions:
+        if not (i.isReal and i.id1 < n and i.id2 < n) or i.phys.cohesionBroken:
+            continue
+        zm = 0.5 * (O.bodies[i.id1].state.pos[2] + O.bodies[i.id2].state.pos[2])
+        p = cryostatic_pressure(zm, layers, rho, g, level, rho_w, radius)
+        f = float(cryostatic_bond_force(p, vol, packing.a, packing.dim))
+        i.phys.unp = i.geom.penetrationDepth - f / i.phys.kn
+        fmax = max(fmax, f)
+    return fmax

@@ -156,6 +156,12 @@ P("local_damping", float, -1.0, "-", "YADE local damping; -1 = derived from cont
   lo=-1, hi=1, hi_open=True)
 P("damp_gravity", bool, False, "-", "local damping acts on the net force incl. gravity (no dead band around "
   "buoyant equilibrium; free fall slowed by 1-D)", "YADE NewtonIntegrator.dampGravity")
+P("dashpot", bool, False, "-", "apply contact_damping C' as a dashpot on the relative normal velocity of touching "
+  "pairs (engines/dashpot.py, every step) instead of local damping", "paper Sect. 2 (C' for collisions)")
+P("prestress", str, "none", "-", "initial stress: none (stress-free lattice) or cryostatic (-rho g depth, creep-relaxed ice; "
+  "buoyancy taken off under water)", "choice (calving: a terminus that has flowed is cryostatic)", choices=("none", "cryostatic"))
+P("strength_weibull", float, 0.0, "-", "Weibull modulus m of the bond strengths (mean kept at eps_c; 0 = all equal)",
+  "choice (disorder that lets cracks localise; ice: m about 3-10, Kendig & Schulson)", lo=0, hi=100)
 # --- environment ------------------------------------------------------------
 P("g", float, 9.81, "m/s^2", "gravitational acceleration", "standard", lo=0, hi=1000)
 P("tilt", float, 0.0, "rad", "gravity tilt from -z towards +x (a slope of that angle)", "choice",

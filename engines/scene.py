@@ -24,12 +24,25 @@ from . import yade_env
 
 RUN = ["out", "seed", "t_end", "dt", "dt_safety", "allow_unstable_dt", "record_every", "check_every",
        "snapshots", "vtk", "checkpoint_every", "restart", "threads"]
-BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity"]
+BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity", "strength_weibull"]
 ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "friction",
-       "contact_damping", "local_damping", "damp_gravity"]
+       "contact_damping", "local_damping", "damp_gravity", "prestress", "dashpot"]
 ENV = ["g", "tilt", "floor", "floor_friction", "floor_kn", "floor_ks"]
 CREEP = ["A", "A_phys", "creep_mode", "melt_period", "refreeze_rate", "melt", "melt_mode"]
 WATER = ["water_level", "rho_w", "drag_cd", "air_drag", "water_period"]
+
+
+def has_water(vals):
+    """A scene has water if it says so (``water=1``) or always has it (lists WATER only)."""
+    return bool(vals.get("water", "water_level" in vals))
+
+
+def add_dashpot(sim):
+    """Install the contact dashpot (C' on relative velocities) if the scene asks for it."""
+    if sim.vals.get("dashpot", False) and sim.vals["contact_damping"] > 0:
+        from . import dashpot
+        return dashpot.install(sim, sim.vals["contact_damping"])
+    return None
 
 
 def add_water(sim):
@@ -79,10 +92,16 @@ class Setup:
                                          "(pass allow_unstable_dt=1 to run it anyway)")
         if vals["local_damping"] >= 0:
             self.damping = vals["local_damping"]
+        elif vals.get("dashpot", False):
+            self.damping = 0.0          # C' acts as a dashpot on relative velocities instead
         else:
             self.damping = material.local_damping_from_contact_damping(vals["contact_damping"], self.micro.kn,
                                                                        self.micro.mass)
-        if vals.get("water") and vals["tilt"] != 0.0:
+        if vals.get("prestress", "none") != "none" and vals["packing"] != "regular":
+            raise P.ParamError("prestress", "a cryostatic prestress needs the regular lattice (packing=regular)")
+        if vals.get("prestress", "none") != "none" and vals["tilt"] != 0.0:
+            raise P.ParamError("prestress", "a cryostatic prestress needs untilted gravity (tilt=0)")
+        if has_water(vals) and vals["tilt"] != 0.0:
             raise P.ParamError("tilt", "water needs untilted gravity (tilt=0): the water surface is horizontal")
         if vals["t_end"] / self.dt > 5e8:
             raise P.ParamError("t_end", f"needs {vals['t_end'] / self.dt:.3g} steps (more than 5e8)")
@@ -164,7 +183,14 @@ class Sim:
         O.dt = self.setup.dt
         self.O = O
         self.h = ice.build(O, self.setup.packing, self.setup.micro, self.vals, self.setup.damping)
-        nb = ice.bond(O, self.h, self.setup.packing, self.vals["porosity"], self.vals["seed"])
+        nb = ice.bond(O, self.h, self.setup.packing, self.vals["porosity"], self.vals["seed"],
+                      self.vals["strength_weibull"])
+        v = self.vals
+        if v.get("prestress", "none") == "cryostatic":
+            water = has_water(v)
+            self.runner.info["prestress_bond_force_max_N"] = ice.prestress(
+                O, self.h, self.setup.packing, v["rho"], v["g"], v["water_level"] if water else None,
+                v["rho_w"] if water else 0.0)
         self._bind()
         r = self.runner
         r.info.update(dt_limit=self.setup.dt_limit, particles=self.setup.packing.n, bonds_initial=nb,
@@ -174,6 +200,11 @@ class Sim:
         mp = self.setup.micro
         r.info["bond_energy_max_J"] = nb * 0.5 * mp.break_force ** 2 * (
             1.0 / mp.kn + (self.vals["shear_strength_ratio"] ** 2 / mp.ks if mp.ks > 0 else 0.0))
+        m = self.vals["strength_weibull"]
+        if m > 0:    # mean square of the strength factors
+            r.info["bond_energy_max_J"] *= math.gamma(1 + 2 / m) / math.gamma(1 + 1 / m) ** 2
+        # energy stored by a prestress is released too
+        r.info["bond_energy_max_J"] += nb * 0.5 * r.info.get("prestress_bond_force_max_N", 0.0) ** 2 / mp.kn
         if compose:
             compose(self)
         r.write_manifest()

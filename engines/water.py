@@ -96,9 +96,12 @@ class Water:
 
 def install(sim):
     v = sim.vals
-    # initRun: buoyancy acts from the first step
-    w = sim.add_engine(Water(sim, v["water_level"], v["rho_w"], v["drag_cd"], v["air_drag"], v["water_period"]),
-                       init_run=True)
+    w = sim.add_engine(Water(sim, v["water_level"], v["rho_w"], v["drag_cd"], v["air_drag"], v["water_period"]))
+    if not v["restart"]:
+        # buoyancy acts from the first step: the PyRunner runs after the integrator,
+        # so its first pass would leave the first step without it (a restart
+        # re-applies the saved forces instead)
+        w.step()
     # buoyancy can release at most rho_w g V over the domain height (energy bound of the guard)
     sim.runner.energy_sources.append(lambda: 2.0 * v["rho_w"] * w.g * w.V * w.n * sim.runner.domain_extent)
     sim.runner.measures.append(lambda: {"submerged_volume": getattr(w, "submerged", 0.0)})

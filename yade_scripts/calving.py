@@ -8,17 +8,22 @@ Fragments are the connected components of the intact-bond graph; summary.json
 gives the calving duration and the fragment-size fits of the paper's Eq. 2 early
 in the event and at the end.
 
-Choices the paper does not state (each a parameter): ice 917 and sea water 1028
-kg/m^3 (paper: ice 1000, no water value); a 1 % bond porosity so seeds differ;
-collision damping from the paper's C' as YADE local damping acting on the net
-force including gravity (damp_gravity=1: with gravity excluded, local damping
-would hold a floating body anywhere within +-D of its weight); mud springs 1e8
-N/m normal, 1e7 N/m tangential per contact with friction 1.0.
+Choices the paper does not state (each a parameter): ice 1000 kg/m^3 as in the
+paper and sea water 1028 kg/m^3 (the paper gives none); eps_c = 1e-4, the low end
+of the paper's (1-5)e-4; a cryostatic initial stress (prestress=cryostatic: ice
+that has crept to a terminus carries -rho g depth, buoyancy taken off under
+water; a stress-free lattice loaded by gravity at t = 0 is the other choice,
+prestress=none); a 1 % bond porosity so seeds differ; collision damping from the
+paper's C' as YADE local damping acting on the net force including gravity
+(damp_gravity=1: with gravity excluded, local damping would hold a floating body
+anywhere within +-D of its weight); mud springs 1e8 N/m normal, 1e7 N/m
+tangential per contact with friction 1.0.
 
-Status: with these defaults the block does not calve (no bond breaks in 15 s);
-without damping the undamped lattice shatters into single particles within 1 s
-at shear_strength_ratio <= 0.15 and stays intact at >= 0.25.  Figs. 2 and 3A are
-not reproduced yet (issue 4).
+Status (measured, README "Known limits"): with these defaults the block does not
+calve.  The lattice is bistable: damping and bond shear strength either arrest
+the first cracks (a few pieces that stay grounded) or let the failure run away
+until every bond is broken (a granular collapse, no fragments at rest).  Figs. 2
+and 3A are not reproduced yet (issue 4).
 """
 import os
 import sys
@@ -30,11 +35,13 @@ from engines import params, scene  # noqa: E402
 
 TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + scene.WATER + ["early_time"],
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
-                      damp_gravity=True, water_level=20.0, snapshots=[0.0, 2.0, 5.0, 10.0, 20.0])
+                      damp_gravity=True, rho=1000.0, eps_c=1e-4, prestress="cryostatic", water_level=20.0,
+                      snapshots=[0.0, 2.0, 5.0, 10.0, 20.0])
 
 
 def compose(sim):
     scene.add_water(sim)
+    scene.add_dashpot(sim)
 
 
 def summarize(sim):

@@ -28,6 +28,7 @@ def compose(sim):
     L = x.max() - x.min()
     for i, xi in enumerate(x):
         O.bodies[i].state.vel = (v0 * math.cos(math.pi * (xi - x.min()) / L), 0, 0)
+    scene.add_dashpot(sim)
 
 
 def summarize(sim):
