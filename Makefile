@@ -112,3 +112,35 @@ calibrate: setup
 
 clean:
 	rm -rf build $(RUNS)
+
+# ---------------------------------------------------------------- slope and surge (issue 5)
+# Paper Figs. 5, 6, 7 and 3B from one sweep of the anchored fraction of the lower base
+# (data/slope_anchors.table: 16 runs of yade_scripts/slope.py, a = 2.5 m, t_end = 15 s, two at a time;
+# measured 32 min one at a time on the shared 2-core machine, 46-183 s per run: about 10 min with jobs=2 when free).
+# fig5: the surging run with the least anchoring; fig6: the quiescent run with the most anchoring below 1;
+# fig7: Ekin(t) of every run, classified; fig3b: fragment sizes of the surging runs with the power-law fit.
+# SLOPE_FIDELITY=paper runs the same table at the paper's a = 1 m into runs/slope_paper (about 15x the cost).
+# The batch may end non-zero when a creep_* run is stopped by the stability guard (expected, see the table).
+SLOPE_FIDELITY ?= default
+SLOPE_DIR_default := $(RUNS)/slope
+SLOPE_DIR_paper := $(RUNS)/slope_paper
+SLOPE_ARGS_paper := a=1 'out=$(RUNS)/slope_paper/{description}'
+SLOPE_DIR := $(SLOPE_DIR_$(SLOPE_FIDELITY))
+SLOPE_PLOT = $(PY) analysis/slope_plots.py $(SLOPE_DIR) figdir=$(FIG)
+.PHONY: fig5 fig6 fig7 fig3b slope-sweep
+slope-sweep: $(SLOPE_DIR)/.done
+$(SLOPE_DIR)/.done: setup engines/*.py yade_scripts/slope.py data/slope_anchors.table data/calibration.json
+	-$(PY) -m engines.batch data/slope_anchors.table yade_scripts/slope.py jobs=2 $(SLOPE_ARGS_$(SLOPE_FIDELITY))
+	touch $@
+fig5: $(FIG)/fig5_surge.png
+fig6: $(FIG)/fig6_quiescent.png
+fig7: $(FIG)/fig7_kinetic_energy.png
+fig3b: $(FIG)/fig3b_surge_fragments.png
+$(FIG)/fig5_surge.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+	$(SLOPE_PLOT) only=fig5
+$(FIG)/fig6_quiescent.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+	$(SLOPE_PLOT) only=fig6
+$(FIG)/fig7_kinetic_energy.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+	$(SLOPE_PLOT) only=fig7
+$(FIG)/fig3b_surge_fragments.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+	$(SLOPE_PLOT) only=fig3b

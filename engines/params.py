@@ -287,3 +287,21 @@ P("early_time", float, 5.0, "s", "calving: time of the early fragment-size distr
   "choice (paper Fig. 3A: early in the event)", lo=0)
 P("out_years", list, [0.0, 3.0, 5.0, 7.0], "yr", "spreading: physical times of the outline snapshots",
   "paper Fig. 4", lo=0)
+# --- slope and surge (issue 5) ---------------------------------------------------
+P("bed_length", float, 1000.0, "m", "slope: length of the bed downslope of the block's upper edge (anchors must "
+  "lie in [0, bed_length]; a frictionless apron of 10 a extends upslope)", "choice (room for a surge's runout)",
+  lo=0, lo_open=True, hi=1e5)
+P("anchor_top", float, 50.0, "m", "slope: anchored length of the base from the block's upper edge (Fig. 5 red line)",
+  "paper Sect. 3 (length not stated; choice: a quarter of the block)", lo=0, hi=1e5)
+P("anchor_fraction", float, 0.0, "-", "slope: anchored fraction of the lower base (from anchor_top to the lower "
+  "edge), in anchor_count equal patches", "paper Sect. 3 / Fig. 6-7 (the swept parameter)", lo=0, hi=1)
+P("anchor_count", int, 4, "-", "slope: number of equal anchor patches on the lower base", "choice (Fig. 6: several "
+  "markers)", lo=1, hi=1000)
+P("anchors", list, [], "m", "slope: extra anchored intervals [x0,x1,x2,x3,...] along the bed from the block's upper "
+  "edge", "choice", lo=-1e5, hi=1e5)
+P("anchor_friction", float, 10.0, "-", "slope: friction coefficient ice-bed on anchors (free bed: floor_friction)",
+  "choice (paper: 'high friction')", lo=0, hi=1000)
+P("overburden", float, 1.0, "-", "slope: factor on the overburden pressure rho g cos(tilt) depth on the upper "
+  "vertical edge (0 = off)", "paper Sect. 3 (upstream slab of the same thickness)", lo=0, hi=10)
+P("surge_speed", float, 0.5, "m/s", "slope: a run is surging while more than a quarter of its mass moves faster than this",
+  "choice (analysis/slope_classify.py)", lo=0, lo_open=True)

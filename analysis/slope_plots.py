@@ -1,0 +1,276 @@
+"""Figures of the slope sweep (paper Figs. 5, 6, 7 and 3B) from saved runs (no YADE).
+
+    /usr/bin/python3 analysis/slope_plots.py SWEEP_DIR [figdir=figures] [out=SWEEP_DIR/sweep.json]
+
+SWEEP_DIR holds one folder per run (data/slope_anchors.table).  Writes
+
+* fig5_surge.png      -- snapshots of the surging run with the smallest anchored
+  fraction (seed 1 where there is a choice): particles green where all their
+  initial bonds are intact (elastic), grey where one broke (viscous), anchors red,
+  drawn in the world frame (the slope descends to the right at the tilt angle);
+* fig6_quiescent.png  -- the same for the quiescent run with the largest anchored
+  fraction below 1 (else the fully anchored one);
+* fig7_kinetic_energy.png -- Ekin(t) of every run, coloured by anchored fraction,
+  markers for runs that stay surging or quiescent, lines for runs that switched,
+  with the switch marked;
+* fig3b_surge_fragments.png -- fragment-size distribution n(s) of the final state
+  of the surging runs (pooled; the largest fragment of each run left out), with the
+  maximum-likelihood power law and its +-1 sigma band, and the paper's s^-2.3;
+* sweep.json -- per run: anchored fraction, seed, class, switch time, COM
+  velocities; the critical anchored fraction bracket; the fitted exponent.
+"""
+import json
+import os
+import sys
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from analysis import fragments, powerlaw_fit, slope_classify  # noqa: E402
+
+COL = {"surging": "tab:red", "quiescent": "tab:blue", "switched": "tab:orange"}
+
+
+def load_runs(sweep):
+    runs = []
+    for name in sorted(os.listdir(sweep)):
+        d = os.path.join(sweep, name)
+        try:
+            m = json.load(open(os.path.join(d, "manifest.json")))
+        except (OSError, ValueError):
+            continue
+        p = {k: v["value"] for k, v in m["parameters"].items()}
+        r = {"name": name, "dir": d, "p": p, "m": m, "f": p["anchor_fraction"], "seed": p["seed"],
+             "creep": bool(p.get("creep")), "status": m.get("status")}
+        if m.get("status") == "complete":
+            r["s"] = json.load(open(os.path.join(d, "summary.json")))
+            # re-classified from the trace, so a change of the rule needs no rerun
+            ts = pd.read_csv(os.path.join(d, "timeseries.csv"))
+            r["s"]["classification"].update(slope_classify.classify_run(ts["t"], ts["mobile"],
+                                                                        slope_classify.MOBILE_THRESHOLD))
+            r["cls"] = r["s"]["classification"]["class"]
+        elif m.get("status") == "failed" and os.path.exists(os.path.join(d, "timeseries.csv")):
+            r["s"], r["cls"] = None, "failed"          # stopped by the stability guard: Ekin trace only
+        else:
+            continue
+        runs.append(r)
+    return runs
+
+
+def critical_bracket(runs):
+    """Largest fraction whose runs all surge (from the start) and smallest from which every
+    run (and every larger fraction) stays quiescent; switched runs lie in between.  The
+    critical anchored fraction (no surge, not even a late one) lies in critical_bracket =
+    (largest fraction with a surging or switched run, all_quiescent_from]."""
+    fr = sorted({r["f"] for r in runs})
+    cls = {f: {r["cls"] for r in runs if r["f"] == f} for f in fr}
+    quiet_from = None
+    for f in reversed(fr):
+        if cls[f] == {"quiescent"}:
+            quiet_from = f
+        else:
+            break
+    surge = [f for f in fr if cls[f] == {"surging"} and (quiet_from is None or f < quiet_from)]
+    moving = [f for f in fr if cls[f] - {"quiescent"}]
+    return {"all_surging_up_to": max(surge) if surge else None, "all_quiescent_from": quiet_from,
+            "last_with_a_surge_or_switch": max(moving) if moving else None,
+            "critical_bracket": [max(moving) if moving else None, quiet_from],
+            "classes": {str(f): sorted(cls[f]) for f in fr}}
+
+
+def world(x, z, tilt):
+    c, s = np.cos(tilt), np.sin(tilt)
+    return x * c + z * s, -x * s + z * c
+
+
+def plot_snapshots(run, path, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import EllipseCollection
+    d = os.path.join(run["dir"], "snapshots")
+    idx = pd.read_csv(os.path.join(d, "snapshots.csv"))
+    tilt = run["p"]["tilt"]
+    scale = run["p"]["A"] / run["p"]["A_phys"]
+    b0 = pd.read_csv(os.path.join(d, idx["bonds"].iloc[0]))
+    p0 = pd.read_csv(os.path.join(d, idx["particles"].iloc[0]))
+    id2k = {int(i): k for k, i in enumerate(p0["id"])}
+    bb0 = np.vectorize(id2k.get)(b0[["id1", "id2"]].to_numpy()) if len(b0) else np.zeros((0, 2), int)
+    x0 = p0["x"].min() - 0.5 * run["p"]["a"]
+    zb = p0["z"].min() - 0.5 * run["p"]["a"]
+    anchors = run["m"]["info"].get("anchors_m", [])
+    fig, axes = plt.subplots(len(idx), 1, figsize=(10, 2.1 * len(idx)), sharex=True, sharey=True)
+    axes = np.atleast_1d(axes)
+    for ax, (_, row) in zip(axes, idx.iterrows()):
+        p = pd.read_csv(os.path.join(d, row["particles"]))
+        b = pd.read_csv(os.path.join(d, row["bonds"]))
+        bb = np.vectorize(id2k.get)(b[["id1", "id2"]].to_numpy()) if len(b) else np.zeros((0, 2), int)
+        el = slope_classify.elastic_mask(len(p), bb0, bb)
+        X, Z = world(p["x"].to_numpy() - x0, p["z"].to_numpy() - zb, tilt)
+        col = np.where(el, "tab:green", "0.55")
+        ax.add_collection(EllipseCollection(2 * p["radius"], 2 * p["radius"], 0, units="xy",
+                                            offsets=np.column_stack([X, Z]), offset_transform=ax.transData,
+                                            facecolors=col, edgecolors="none"))
+        bx = np.array([-30.0, 900.0])
+        BX, BZ = world(bx, 0 * bx, tilt)
+        ax.plot(BX, BZ, color="k", lw=0.8)
+        for a, c in anchors:
+            AX, AZ = world(np.array([a, c]), np.zeros(2), tilt)
+            ax.plot(AX, AZ, color="red", lw=3)
+        t = float(row["t"])
+        ax.text(0.99, 0.9, f"t = {t:.1f} s sim = {t * scale / 86400:.1f} d", transform=ax.transAxes, ha="right",
+                va="top", fontsize=9)
+        ax.set_aspect("equal")
+    allp = pd.read_csv(os.path.join(d, idx["particles"].iloc[-1]))
+    Xe, Ze = world(allp["x"].to_numpy() - x0, allp["z"].to_numpy() - zb, tilt)
+    axes[0].set_xlim(min(-20.0, Xe.min() - 10), max(Xe.max(), 200.0) + 10)
+    axes[0].set_ylim(min(Ze.min(), world(np.array([Xe.max()]), np.zeros(1), tilt)[1][0]) - 10,
+                     max(Ze.max(), 60.0) + 10)
+    axes[-1].set_xlabel("m (world frame)")
+    axes[0].set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_ke(runs, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fr = sorted({r["f"] for r in runs})
+    cmap = plt.get_cmap("viridis")
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for r in runs:
+        ts = pd.read_csv(os.path.join(r["dir"], "timeseries.csv"))
+        c = cmap(fr.index(r["f"]) / max(1, len(fr) - 1))
+        lab = f"f={r['f']:g} s{r['seed']}{' creep' if r['creep'] else ''} ({r['cls']})"
+        if r["cls"] == "failed":
+            ax.plot(ts["t"], ts["Ekin"], "--", color="0.3", lw=1, label=lab + ": stopped unstable")
+        elif r["cls"] == "switched":
+            ax.plot(ts["t"], ts["Ekin"], "-", color=c, lw=1.5, label=lab)
+            tsw = r["s"]["classification"]["t_switch"]
+            k = int(np.argmin(np.abs(ts["t"] - tsw)))
+            ax.plot([tsw], [ts["Ekin"].iloc[k]], "kx", ms=9, mew=2)
+        else:
+            mk = "o" if r["cls"] == "surging" else "s"
+            ax.plot(ts["t"], ts["Ekin"], mk, color=c, ms=3, markevery=max(1, len(ts) // 40), label=lab, ls="none",
+                    mfc="none" if r["creep"] else c)
+        if r["s"] is not None:
+            thr = 0.5 * slope_classify.MOBILE_THRESHOLD * r["m"]["info"]["total_mass_kg"] * r["p"]["surge_speed"] ** 2
+    ax.axhline(thr, color="0.4", ls=":", lw=1, label="Ekin of the surge threshold's mass at surge_speed")
+    ax.set_yscale("log")
+    ax.set_xlabel("simulated time (s)")
+    ax.set_ylabel("kinetic energy (J)")
+    ax.set_title("Fig. 7: Ekin vs time; o surging, s quiescent, lines switched (x: switch); "
+                 "class from the mobile mass fraction", fontsize=8)
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def surge_spectrum(runs):
+    surging = [r for r in runs if r["cls"] in ("surging",)] or [r for r in runs if r["cls"] == "switched"]
+    sizes = []
+    for r in surging:
+        s = np.array(r["s"]["fragments"]["sizes"])
+        sizes.append(np.sort(s)[:-1])
+    if not sizes:
+        return None
+    s = np.concatenate(sizes)
+    fit = powerlaw_fit.fit_power_law(s, s_min=1)
+    return {"runs": [r["name"] for r in surging], "sizes": s, "fit": fit}
+
+
+def plot_spectrum(spec, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    s, fit = spec["sizes"], spec["fit"]
+    bd = fragments.log_binned_distribution(s, bins_per_decade=5)
+    ok = bd.counts > 0
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    lo_err = np.minimum(bd.err[ok], 0.9 * bd.n[ok])       # (log axis: a Poisson error of one count)
+    ax.errorbar(bd.centres[ok], bd.n[ok], yerr=[lo_err, bd.err[ok]], fmt="o", color="k", ms=4,
+                label=f"{len(s)} fragments, {len(spec['runs'])} surging runs")
+    ss = np.logspace(0, np.log10(s.max()), 50)
+    from scipy.special import zeta
+    for tau, st in ((fit.tau, "-"), (fit.tau - fit.tau_err, ":"), (fit.tau + fit.tau_err, ":")):
+        ax.plot(ss, ss ** -tau / zeta(tau, 1), st, color="tab:red",
+                label=f"ML power law tau = {fit.tau:.2f} +- {fit.tau_err:.2f}" if st == "-" else None)
+    ax.plot(ss, ss ** -2.3 / zeta(2.3, 1), "--", color="0.5", label="paper: s^-2.3")
+    single = int(np.count_nonzero(s == 1))
+    ax.text(0.03, 0.03, f"{single} of {len(s)} fragments are single particles", transform=ax.transAxes,
+            fontsize=7)
+    ax.set_ylim(max(ax.get_ylim()[0], 1e-3 * bd.n[ok].min()), None)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("fragment size s (particles)")
+    ax.set_ylabel("n(s)")
+    ax.set_title("Fig. 3B: fragments of the surging block (final state)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv):
+    if not argv:
+        raise SystemExit(__doc__)
+    sweep = argv[0]
+    kw = dict(w.split("=", 1) for w in argv[1:])
+    figdir = kw.get("figdir", "figures")
+    which = kw.get("only", "fig5,fig6,fig7,fig3b").split(",")
+    os.makedirs(figdir, exist_ok=True)
+    runs = load_runs(sweep)
+    if not runs:
+        raise SystemExit(f"error: no complete runs in {sweep}")
+    runs.sort(key=lambda r: (r["creep"], r["f"], r["seed"]))
+    table = []
+    for r in runs:
+        row = {"run": r["name"], "anchor_fraction": r["f"], "seed": r["seed"], "creep": r["creep"],
+               "class": r["cls"], "status": r["status"], "t_sim": r["m"]["t_sim"], "wall_s": r["m"]["wall_s"]}
+        if r["s"] is not None:
+            cv = r["s"]["com_velocity"]
+            row.update(t_switch_s=r["s"]["classification"]["t_switch"],
+                       com_v_final_sim_m_s=cv["final_sim_m_per_s"], com_v_final_m_per_day=cv["final_m_per_day"],
+                       com_v_last_tenth_m_per_day=cv["last_tenth_m_per_day"], com_displacement_m=cv["displacement_m"],
+                       viscous_final=r["s"]["viscous_final"], particles=r["s"]["particles"])
+        else:
+            row["reason"] = r["m"].get("reason")
+        table.append(row)
+    done = [r for r in runs if r["s"] is not None]
+    out = {"runs": table, "critical": critical_bracket([r for r in done if not r["creep"]]),
+           "critical_creep": critical_bracket([r for r in done if r["creep"]]) if any(r["creep"] for r in done)
+           else None}
+    surging = [r for r in done if r["cls"] == "surging" and not r["creep"]]
+    quiet = [r for r in done if r["cls"] == "quiescent" and not r["creep"]]
+    if "fig5" in which and (surging or done):
+        r = min(surging or done, key=lambda r: (r["f"], r["seed"]))
+        plot_snapshots(r, os.path.join(figdir, "fig5_surge.png"),
+                       f"Fig. 5: {r['name']} ({r['cls']}), anchored fraction of the lower base {r['f']:g}")
+        out["fig5_run"] = r["name"]
+    if "fig6" in which and (quiet or done):
+        pool = [r for r in quiet if r["f"] < 1] or quiet or done
+        r = max(pool, key=lambda r: (r["f"], -r["seed"]))
+        plot_snapshots(r, os.path.join(figdir, "fig6_quiescent.png"),
+                       f"Fig. 6: {r['name']} ({r['cls']}), anchored fraction of the lower base {r['f']:g}")
+        out["fig6_run"] = r["name"]
+    if "fig7" in which:
+        plot_ke(runs, os.path.join(figdir, "fig7_kinetic_energy.png"))
+    if "fig3b" in which:
+        spec = surge_spectrum([r for r in done if not r["creep"]])
+        if spec is not None:
+            plot_spectrum(spec, os.path.join(figdir, "fig3b_surge_fragments.png"))
+            f = spec["fit"]
+            out["fig3b"] = {"runs": spec["runs"], "fragments": int(len(spec["sizes"])), "tau": f.tau,
+                            "tau_err": f.tau_err, "paper_tau": 2.3}
+    path = kw.get("out", os.path.join(sweep, "sweep.json"))
+    with open(path, "w") as fh:
+        json.dump(out, fh, indent=1, default=float)
+    print(json.dumps(out["critical"]), file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,145 @@
+"""Slope and surge (issue 5): bed friction patches, overburden, run classifier, bad input."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import slope_classify
+from engines import bed
+
+TILT = np.pi / 10
+G = 9.81
+SMALL = ["Lx=20", "Lz=10", "a=2", "creep=0", "overburden=0", "record_every=0.02", "snapshots=[0]"]
+
+
+def com_acceleration(out, until=None):
+    ts = pd.read_csv(out + "/timeseries.csv")
+    if until is not None:
+        ts = ts[ts["t"] <= until]
+    c = np.polyfit(ts["t"], ts["x_com"], 2)
+    return 2 * c[0], ts
+
+
+def test_frictionless_block_accelerates_at_g_sin_theta(scene_runner):
+    """Without local damping (Cundall's local damping removes D |F| against the velocity
+    from every particle's internal forces, which is not momentum-conserving: -1.9 % with
+    the default D = 0.069 on this block) the centre of mass accelerates at g sin(theta)."""
+    r = scene_runner("slope", *SMALL, "anchor_top=0", "local_damping=0", "t_end=0.6")
+    assert r.rc == 0, r.stderr
+    s = r.summary
+    assert s["first_fracture_s"] is None or s["first_fracture_s"] > 0.3
+    a = s["early_acceleration"]["a_x_m_s2"]
+    assert a == pytest.approx(G * np.sin(TILT), rel=0.02), s["early_acceleration"]
+
+
+def test_fully_anchored_block_does_not_slide(scene_runner):
+    r = scene_runner("slope", *SMALL, "anchor_top=0", "anchor_fraction=1", "t_end=1.0")
+    assert r.rc == 0, r.stderr
+    ts = pd.read_csv(r.out + "/timeseries.csv")
+    # a free block slides 1/2 g sin(theta) t^2 = 1.5 m in 1 s; the anchored one only deflects
+    # elastically (bond shear and the bed's tangential springs: about 1 mm) and comes to rest
+    assert abs(ts["x_com"].iloc[-1] - ts["x_com"].iloc[0]) < 5e-3
+    assert abs(ts["vx_com"].iloc[-5:]).max() < 1e-3
+    idx = pd.read_csv(r.out + "/snapshots/snapshots.csv")
+    p0 = pd.read_csv(r.out + "/snapshots/" + idx["particles"].iloc[0])
+    p1 = pd.read_csv(r.out + "/snapshots/" + idx["particles"].iloc[-1])
+    base = p0["z"] < p0["z"].min() + 0.5
+    assert (p1["x"] - p0["x"])[base].abs().max() < 2e-3
+
+
+def test_overburden_total_force(scene_runner):
+    """On a flat frictionless bed without damping the centre of mass accelerates at
+    F/M, F the overburden total rho g H^2/2 W (a measured, not a summed, force)."""
+    r = scene_runner("slope", *SMALL[:4], "overburden=1", "tilt=0", "anchor_top=0", "local_damping=0",
+                     "record_every=0.01", "snapshots=[0]", "t_end=0.3")
+    assert r.rc == 0, r.stderr
+    s, m = r.summary, r.manifest
+    H, W = s["overburden"]["height_m"], s["overburden"]["width_m"]
+    F = 0.5 * 917.0 * G * H ** 2 * W
+    assert s["overburden"]["total_analytic_N"] == pytest.approx(F, rel=1e-12)
+    assert s["overburden"]["total_in_yade_N"] == pytest.approx(F, rel=1e-9)
+    a, _ = com_acceleration(r.out)
+    M = m["info"]["total_mass_kg"]
+    assert a * M == pytest.approx(F, rel=0.01)
+
+
+def test_overburden_forces_integrate_exactly():
+    from engines import lattice
+    pk = lattice.build_packing((200.0, 1.0, 50.0), 2.5, 2)
+    ids, fx = bed.overburden_forces(pk.pos, pk.a, 0.0, pk.size[2], pk.size[1], 917.0, G * np.cos(TILT))
+    assert len(ids) == len(np.unique(np.round(pk.pos[:, 2], 6)))
+    assert np.all(pk.pos[ids, 0] < pk.a * 1.01)
+    assert fx.sum() == pytest.approx(0.5 * 917.0 * G * np.cos(TILT) * pk.size[2] ** 2 * pk.size[1], rel=1e-12)
+    assert np.all(np.diff(fx[np.argsort(pk.pos[ids, 2])])[1:-1] < 0)    # deeper rows push harder
+
+
+def test_anchor_intervals():
+    assert bed.anchor_intervals(200, 50, 0.0, 4) == [(0.0, 50.0)]
+    assert bed.anchor_intervals(200, 50, 1.0, 4) == [(0.0, 200.0)]
+    iv = bed.anchor_intervals(200, 50, 0.4, 3)
+    assert len(iv) == 4 and sum(b - a for a, b in iv[1:]) == pytest.approx(0.4 * 150)
+    assert bed.tiles(-10, 100, [(0, 50)]) == [(-10, 0, False), (0, 50, True), (50, 100, False)]
+
+
+@pytest.mark.parametrize("words,name", [(["anchors=[-5,10]"], "anchors"), (["anchors=[990,1010]"], "anchors"),
+                                        (["anchors=[1,2,3]"], "anchors"), (["anchor_top=300"], "anchor_top"),
+                                        (["floor=none"], "floor"), (["anchor_fraction=1.5"], "anchor_fraction")])
+def test_bad_bed_refused(scene_runner, words, name):
+    r = scene_runner("slope", *words)
+    assert r.rc == 2, r.stderr
+    lines = [ln for ln in r.stderr.strip().splitlines() if not ln.startswith("Using python")]
+    assert len(lines) == 1 and f"'{name}'" in lines[0], r.stderr
+
+
+# ---------------------------------------------------------------- classifier (no YADE)
+T = np.linspace(0, 100, 401)
+
+
+def test_classifier_surging():
+    e = 1e6 * (1 + T) ** 2            # crosses 1e8 at t = 9
+    c = slope_classify.classify_run(T, e, 1e8)
+    assert c["class"] == "surging" and c["t_switch"] is None
+
+
+def test_classifier_quiescent_with_calving_spike():
+    e = 1e5 + 5e8 * np.exp(-((T - 10) / 2) ** 2)   # a calving front: a spike that dies out
+    c = slope_classify.classify_run(T, e, 1e8)
+    assert c["class"] == "quiescent" and c["t_cross_first"] == pytest.approx(8.5, abs=1)
+
+
+def test_classifier_switched():
+    e = np.where(T < 60, 1e5, 1e5 + 1e7 * (T - 60) ** 2)      # above 1e8 from t ~ 63
+    e[300] = 1e4                                               # a one-record dip is ignored
+    c = slope_classify.classify_run(T, e, 1e8)
+    assert c["class"] == "switched" and c["t_switch"] == pytest.approx(63.25, abs=0.3)
+
+
+def test_classifier_refuses_bad_input():
+    with pytest.raises(ValueError):
+        slope_classify.classify_run(T, T[:-1], 1.0)
+    with pytest.raises(ValueError):
+        slope_classify.classify_run(T, T, 0.0)
+
+
+def test_elastic_mask():
+    b0 = np.array([[0, 1], [1, 2], [2, 3]])
+    assert slope_classify.elastic_mask(4, b0, b0[[0, 2]]).tolist() == [True, False, False, True]
+
+
+def test_slope_restart_equals_uninterrupted(scene_runner):
+    """The bed survives O.save/O.load; the overburden's permanent forces do not and are re-applied.
+    With several bed boxes a restarted run sums contact forces in another order after O.load:
+    equal to round-off (measured 2e-12 relative), not bit for bit (bitwise with a single box)."""
+    words = ["Lx=20", "Lz=10", "a=2", "creep=0", "anchor_top=5", "overburden=1", "record_every=0.02",
+             "snapshots=[0]"]
+    full = scene_runner("slope", *words, "t_end=0.4", sub="full")
+    half = scene_runner("slope", *words, "t_end=0.2", sub="split")
+    rest = scene_runner("slope", *words, "t_end=0.4", "restart=1", sub="split")
+    assert full.rc == 0 and half.rc == 0 and rest.rc == 0, rest.stderr
+    a, b = pd.read_csv(full.out + "/timeseries.csv"), pd.read_csv(rest.out + "/timeseries.csv")
+    assert a.shape == b.shape and (a["bonds"] == b["bonds"]).all()
+    np.testing.assert_allclose(b.to_numpy(), a.to_numpy(), rtol=1e-9, atol=1e-9)
+    one = ["anchor_top=0"] + [w for w in words if not w.startswith("anchor_top")]
+    f1 = scene_runner("slope", *one, "t_end=0.4", sub="full1")
+    scene_runner("slope", *one, "t_end=0.2", sub="split1")
+    r1 = scene_runner("slope", *one, "t_end=0.4", "restart=1", sub="split1")
+    assert r1.rc == 0 and r1.read("timeseries.csv") == f1.read("timeseries.csv")

@@ -1,0 +1,134 @@
+"""The paper's Figs. 5-7: a 200 m x 50 m ice block on an 18 deg (pi/10) slope.
+
+Slope frame: gravity tilted by ``tilt`` from -z towards +x over a horizontal bed,
++x downslope.  The bed (engines/bed.py) is frictionless (``floor_friction``, 0)
+except on anchors (``anchor_friction``, high): the top ``anchor_top`` metres of the
+base, and ``anchor_fraction`` of the lower base in ``anchor_count`` equal patches
+(the one swept parameter, data/slope_anchors.table), plus any ``anchors`` intervals.
+The upper vertical edge carries the overburden of an upstream slab of the same
+thickness, rho g cos(tilt) depth (permanent forces).  Creep on, A = 5e-19 (about
+1e5 x real ice): physical time = simulated time x A / A_phys.
+
+summary.json: centre-of-mass velocity (simulated m/s and physical m/day), the
+run's class from its kinetic-energy trace (surging / quiescent / switched, switch
+time; analysis/slope_classify.py, on the mass fraction moving faster than
+``surge_speed``: a surge moves the whole block, a calving front only a part), the early acceleration of the centre of mass
+(before the first bond breaks), the overburden totals, and the fragment-size
+spectrum of the final state with power-law fits.  Particles are elastic (all
+their initial bonds intact) or viscous (a bond broken): the ``viscous`` column of
+timeseries.csv (against the full lattice, so it counts the porosity's broken bonds
+from t = 0), and the figures (analysis/slope_plots.py, against the t = 0 snapshot).
+"""
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
+from engines import bed, lattice, params, scene  # noqa: E402
+
+SLOPE = ["bed_length", "anchor_top", "anchor_fraction", "anchor_count", "anchors", "anchor_friction",
+         "overburden", "surge_speed"]
+TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["creep"] + scene.CREEP + SLOPE,
+                      Lx=200.0, Lz=50.0, a=2.5, t_end=15.0, tilt=0.3141592653589793, floor="rigid",
+                      floor_friction=0.0, creep=True, A=5e-19, record_every=0.1, porosity=0.01)
+SECONDS_PER_DAY = 86400.0
+
+
+def block_length(v):
+    return lattice.lattice_counts((v["Lx"], v["Ly"], v["Lz"]), v["a"], v["dim"])[0] * v["a"]
+
+
+def precheck():
+    """Bed consistency, before anything runs (one line naming the parameter, exit 2)."""
+    try:
+        v, _ = params.parse(TABLE)
+        bed.check(v, block_length(v))
+    except params.ParamError as e:
+        params.fail(e)
+    except ValueError as e:
+        params.fail(params.ParamError(*e.args[0]))
+
+
+def compose(sim):
+    v, pk, r = sim.vals, sim.setup.packing, sim.runner
+    L = block_length(v)
+    if "snapshots" not in r.given:
+        v["snapshots"] = [0.0] + [f * v["t_end"] for f in (0.25, 0.5, 0.75)]
+    anchors = bed.anchor_intervals(L, v["anchor_top"], v["anchor_fraction"], v["anchor_count"], v["anchors"])
+    r.info["anchors_m"] = anchors
+    r.info["anchored_length_m"] = float(sum(min(b, L) - max(a, 0.0) for a, b in anchors if b > 0 and a < L))
+    if not v["restart"]:
+        r.info["bed_tiles"] = bed.install_bed(sim, anchors)
+    if v["overburden"] > 0:
+        bed.install_overburden(sim, v["overburden"])
+    if v["creep"]:
+        scene.add_creep(sim)
+    n = pk.n
+    deg0 = np.bincount(pk.bonds.ravel(), minlength=n)
+    mass = r.mass
+    M = mass.sum()
+    O = sim.O
+
+    def measure():
+        pos = r.positions()
+        vel = np.array([tuple(O.bodies[i].state.vel) for i in range(n)])
+        mom = mass @ vel
+        fast = float(mass[np.linalg.norm(vel, axis=1) > v["surge_speed"]].sum() / M)
+        bonds = r.bond_scan()[0]
+        deg = np.bincount(bonds.ravel(), minlength=n)
+        return {"x_com": float(mass @ pos[:, 0] / M), "z_com": float(mass @ pos[:, 2] / M),
+                "vx_com": float(mom[0] / M), "vz_com": float(mom[2] / M),
+                "viscous": int(np.count_nonzero(deg < deg0)), "mobile": fast}
+    r.measures.append(measure)
+
+
+def summarize(sim):
+    import pandas as pd
+    from analysis import slope_classify
+    r, v, pk = sim.runner, sim.vals, sim.setup.packing
+    ts = pd.read_csv(os.path.join(r.out, "timeseries.csv"))
+    t, ek = ts["t"].to_numpy(), ts["Ekin"].to_numpy()
+    M = float(r.mass.sum())
+    scale = v["A"] / v["A_phys"]
+    s = r.summary
+    # centre-of-mass velocity: final and over the last tenth of the run
+    late = t >= 0.9 * t[-1]
+    vx_end, vx_late = float(ts["vx_com"].iloc[-1]), float(ts["vx_com"][late].mean())
+    s["com_velocity"] = {"final_sim_m_per_s": vx_end, "last_tenth_sim_m_per_s": vx_late,
+                         "final_m_per_day": vx_end * SECONDS_PER_DAY / scale,
+                         "last_tenth_m_per_day": vx_late * SECONDS_PER_DAY / scale,
+                         "max_sim_m_per_s": float(ts["vx_com"].max()),
+                         "displacement_m": float(ts["x_com"].iloc[-1] - ts["x_com"].iloc[0]),
+                         "time_scale_A_over_A_phys": scale}
+    # early acceleration: quadratic fit of x_com while every bond is intact
+    b0 = r.info["bonds_initial"]
+    intact = ts["bonds"].to_numpy() >= b0
+    k_end = int(np.argmin(intact)) if not intact.all() else len(t)
+    if k_end >= 4:
+        c = np.polyfit(t[:k_end], ts["x_com"].to_numpy()[:k_end], 2)
+        g_par = v["g"] * np.sin(v["tilt"])
+        s["early_acceleration"] = {"a_x_m_s2": float(2 * c[0]), "g_sin_tilt": float(g_par),
+                                   "t_fit_end_s": float(t[k_end - 1]), "records": k_end}
+    s["first_fracture_s"] = None if intact.all() else float(t[k_end])
+    cl = slope_classify.classify_run(t, ts["mobile"].to_numpy(), slope_classify.MOBILE_THRESHOLD)
+    s["classification"] = {**cl, "measure": "mobile mass fraction (speed > surge_speed)",
+                           "threshold": slope_classify.MOBILE_THRESHOLD, "surge_speed_m_s": v["surge_speed"],
+                           "Ekin_at_threshold_J": 0.5 * slope_classify.MOBILE_THRESHOLD * M * v["surge_speed"] ** 2}
+    s["Ekin"] = {"max_J": float(ek.max()), "final_J": float(ek[-1]), "mean_last_tenth_J": float(ek[late].mean())}
+    s["anchor_fraction"] = v["anchor_fraction"]
+    s["anchored_length_m"] = r.info["anchored_length_m"]
+    s["viscous_final"] = int(ts["viscous"].iloc[-1])
+    s["particles"] = int(pk.n)
+    if "overburden" in sim.engines:
+        ob = sim.engines["overburden"]
+        s["overburden"] = {**ob.report(), "total_in_yade_N": ob.applied_total()}
+    for name in ("creep",):
+        if name in sim.engines:
+            s[name] = sim.engines[name].report()
+    s["fragments"] = slope_classify.final_spectrum(r.out)
+
+
+if __name__ == "__main__":
+    precheck()
+    scene.main("slope", TABLE, compose=compose, summarize=summarize)
