@@ -113,6 +113,15 @@ calibrate: setup
 clean:
 	rm -rf build $(RUNS)
 
+# ---------------------------------------------------------------- error against run time (issue 7)
+# make report: every verification's error against wall time, one knob at a time -> report/report.md
+# (24 min measured, one run at a time); make report quick=1: a ~2-3 min smoke run of the same;
+# make report render=1: rebuild report.md and the plots from the last run's CSVs (no runs).
+.PHONY: report
+report: setup
+	$(PY) -m engines.report out=report $(if $(quick),quick=$(quick)) $(if $(jobs),jobs=$(jobs)) \
+	  $(if $(render),render=$(render))
+
 # ---------------------------------------------------------------- slope and surge (issue 5)
 # Paper Figs. 5, 6, 7 and 3B from one sweep of the anchored fraction of the lower base
 # (data/slope_anchors.table: 16 runs of yade_scripts/slope.py, a = 2.5 m, t_end = 15 s, two at a time;
