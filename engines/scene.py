@@ -83,6 +83,11 @@ class Setup:
         except ValueError as e:
             raise P.ParamError(*e.args[0]) from None
         self.dt_limit = ice.stable_timestep(self.packing, self.micro, vals)
+        if vals.get("dashpot", False) and vals["contact_damping"] > 0:
+            # explicit dashpots: the damping part M^-1 C has eigenvalues below 2 N_b c / m
+            # (N_b bonds per particle), stable while dt lambda_max < 2 -> dt < m / (N_b c)
+            nb = 6 if vals["dim"] == 2 else 12
+            self.dt_limit = min(self.dt_limit, self.micro.mass / (nb * vals["contact_damping"]))
         if vals["dt"] == 0.0:
             self.dt = vals["dt_safety"] * self.dt_limit
         else:

@@ -42,3 +42,12 @@ def test_no_dashpot_no_decay(scene_runner):
     ts = pd.read_csv(f"{r.out}/timeseries.csv")
     e = (ts["Ekin"] + ts["Eel"]).to_numpy()
     assert abs(e[-50:].mean() / e[:50].mean() - 1) < 0.01
+
+
+def test_dashpot_tightens_the_time_step_guard(scene_runner):
+    # m / (N_b c): 866 kg / (6 x 1e7 N s/m) = 1.4e-5 s, below the elastic limit (about 8e-4 s here)
+    r = scene_runner("vibration", "dashpot=1", "contact_damping=1e7", "dt=3e-5", "t_end=0.001")
+    assert r.rc == 2 and "dt" in r.stderr
+    r = scene_runner("vibration", "dashpot=1", "contact_damping=1e7", "t_end=0.001", sub="ok")
+    assert r.rc == 0
+    assert r.manifest["dt_limit"] < 1.5e-5
