@@ -19,6 +19,7 @@ help:
 	@echo "make calibrate-creep  re-measure the creep lattice constant (raw-mode Glen sweep)"
 	@echo "make glen      Glen's-law sweep (2D and 3D) -> figures/glen_law.png"
 	@echo "make creep-k   strain-rate error against the melt period K -> figures/creep_K_study.png"
+	@echo "make fig4      Fig. 4: particle spreading vs full-Stokes FEM -> figures/fig4_spreading.png"
 	@echo "make stability stiff and extreme cases, judged -> report/stability.md"
 	@echo "make regress   golden values of every scene's headline numbers (pass/fail table)"
 
@@ -40,7 +41,7 @@ test-slow: setup
 	$(PY) -m pytest -q -m slow
 
 # ---------------------------------------------------------------- figures
-figures: verification glen creep-k
+figures: verification glen creep-k fig4 fig5 fig6 fig7 fig3b
 
 verification: $(FIG)/verification_elastic_brittle.png
 
@@ -93,6 +94,22 @@ $(FIG)/fig2_calving.png: $(RUNS)/calving/.done analysis/calving_figures.py
 	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,40 $(RUNS)/calving/seed1
 $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done analysis/calving_figures.py analysis/fragments.py analysis/powerlaw_fit.py
 	$(PY) analysis/calving_figures.py fig3a=$@ table=$(RUNS)/calving/fits.md $(CALVING_RUNS)
+
+# ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
+# make fig4: the particle spreading run at spreading.py's defaults (a = 3 m, 110 particles, 7 physical
+# years = 2209 s simulated), the FEM outlines (analysis/stokes_spreading.py at its converged default, run
+# once and cached in data/fem_fig4/, ~10 s), the table runs/fig4/fig4_compare.{csv,md} and
+# figures/fig4_spreading.png.  Measured on one core: make fig4 takes 3.6 min (the particle run stops as
+# unstable at 3.5 physical years, t = 1102 s, after 215-262 s wall; about 7 min with the other core busy),
+# so the 5 and 7 yr rows read "not reached"; a run reaching 7 yr would take 9-15 min.  An unstable run
+# (exit 3) still makes the figure from the snapshots it wrote; an FEM change needs rm data/fem_fig4/*.
+FIG4_RUN := $(RUNS)/fig4/particles
+.PHONY: fig4
+fig4: $(FIG)/fig4_spreading.png
+$(FIG4_RUN)/manifest.json: setup engines/*.py yade_scripts/spreading.py data/calibration.json
+	$(PY) yade_scripts/spreading.py out=$(FIG4_RUN) || test $$? -eq 3
+$(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json analysis/spreading_compare.py analysis/stokes_spreading.py
+	$(PY) analysis/spreading_compare.py run=$(FIG4_RUN) out=$(RUNS)/fig4 fig=$@
 
 # ---------------------------------------------------------------- studies
 bench: setup

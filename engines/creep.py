@@ -13,7 +13,9 @@ Every K steps (a YADE ``PyRunner``), over the time Dt since the last pass:
   particles; the trace of the resulting plastic strain is then removed from the
   rest lengths of the particles' bonds.  The deviatoric elastic strain is
   released, the volumetric one is kept, so the flow is isochoric (ice is
-  incompressible) and the bond never separates.  ``melt_mode=break``: the bond is broken as in a failure (the paper's
+  incompressible) and the bond never separates.  ``relax_volume=area`` (2D) keeps each
+  particle's bonded-triangle rest area instead of the linear trace (finite strain, see
+  keep_area).  ``melt_mode=break``: the bond is broken as in a failure (the paper's
   literal rule); it can refreeze only while the pair still touches, because
   YADE 2023.02a cannot create a bond between separated spheres.
 * every touching pair without a bond refreezes with probability
@@ -53,7 +55,8 @@ def creep_calibration(dim):
 class Creep:
     name = "creep"
 
-    def __init__(self, sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, melt_mode="relax"):
+    def __init__(self, sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, melt_mode="relax",
+                 volume="linear", break_stretch=0.0):
         self.O = sim.O
         self.n = sim.setup.packing.n
         mp = sim.setup.micro
@@ -77,6 +80,11 @@ class Creep:
         self.refreeze_rate = refreeze_rate
         self.melt = melt
         self.melt_mode = melt_mode
+        self.rest_ref = 2.0 * sim.setup.micro.radius
+        self.volume = volume            # relax: how the volumetric part is kept (linear | area); see relax()
+        self.break_stretch = break_stretch  # relax: a melted bond resting beyond a(1 + this) breaks (0: never)
+        self.exchanged = 0
+        self._tri_key, self._tri = None, None
         self.a = sim.setup.packing.a
         self.dim = sim.setup.packing.dim
         self.rng = np.random.default_rng([seed, 0x6372656570])
@@ -158,20 +166,81 @@ class Creep:
         mean = np.bincount(flat, weights=np.repeat(stretch, 2), minlength=n) / cnt
         delta = np.zeros(len(bonds))
         delta[hit] = stretch[hit] - 0.5 * (mean[ij[hit, 0]] + mean[ij[hit, 1]])
-        trace = dim * np.bincount(flat, weights=np.repeat(delta, 2), minlength=n) / cnt
-        delta -= 0.5 * (trace[ij[:, 0]] + trace[ij[:, 1]]) / dim
-        touched = np.nonzero(np.abs(delta) > 0)[0]
-        for k in touched:
-            bonds[k].phys.unp = unp[k] - delta[k] * self.a
+        if self.volume == "linear":
+            trace = dim * np.bincount(flat, weights=np.repeat(delta, 2), minlength=n) / cnt
+            delta -= 0.5 * (trace[ij[:, 0]] + trace[ij[:, 1]]) / dim
+        new = unp - delta * self.a
+        if self.volume == "area":
+            new = self.keep_area(ij, new, hit)
         hitset = set(int(k) for k in hit)
+        if self.break_stretch > 0:
+            # neighbour exchange: a melted bond that would rest longer than a(1 + s) breaks instead (its
+            # spheres are apart: no force, no repulsion); touching pairs refreeze at refreeze_rate
+            gone = [k for k in hitset if self.rest_ref - new[k] > (1.0 + self.break_stretch) * self.a and pen[k] < 0]
+            for k in gone:
+                ice.break_bond(bonds[k])
+                hitset.discard(k)
+                new[k] = unp[k]
+            self.exchanged += len(gone)
+        touched = np.nonzero(np.abs(new - unp) > 0)[0]
+        for k in touched:
+            bonds[k].phys.unp = new[k]
         for k in hitset:
             b = bonds[k]
             b.phys.shearForce = (0.0, 0.0, 0.0)
             b.phys.initCohesion = True
 
+    def triangles(self, ij):
+        """Bonded triangles (T, 6): bond indices of edges ab, bc, ca, then vertices a, b, c; cached."""
+        key = (len(ij), hash(ij.tobytes()))
+        if key != self._tri_key:
+            idx = {}
+            nb = [set() for _ in range(self.n)]
+            for k, (i, j) in enumerate(ij.tolist()):
+                idx[(i, j)] = idx[(j, i)] = k
+                nb[i].add(j)
+                nb[j].add(i)
+            tri = []
+            for k, (i, j) in enumerate(ij.tolist()):
+                for m in nb[i] & nb[j]:
+                    if m > i and m > j:          # each triangle once, from its edge opposite the top vertex
+                        tri.append((k, idx[(j, m)], idx[(m, i)], i, j, m))
+            self._tri_key, self._tri = key, np.array(tri, dtype=np.int64).reshape(-1, 6)
+        return self._tri
+
+    def keep_area(self, ij, unp_new, hit):
+        """``relax_volume=area`` (2D): incompressibility at finite strain.  The rest lengths
+        L0 = 2R - unp of every bonded triangle give its rest area (Heron); each particle's mean
+        triangle area relative to the undeformed lattice's a^2 sqrt(3)/4 is r_i, and each bond
+        (i, j) melted in this pass is scaled by (r_i r_j)^(-1/4) (the factor that would restore
+        the area if every bond were scaled), so the rest area relaxes back as fast as the bonds
+        melt.  The linear trace removal keeps the sum of bond stretches instead, which at strains
+        of order 0.1 compacts a spreading block (measured: -25 % area in its lower third after
+        3 yr).  Scaling every bond at every pass instead injects energy and went unstable
+        (measured: blow-up at t = 360 s in the a = 3 m Fig. 4 block).
+        """
+        tri = self.triangles(ij)
+        if not len(tri):
+            return unp_new
+        L = self.rest_ref - unp_new
+        la, lb, lc = L[tri[:, 0]], L[tri[:, 1]], L[tri[:, 2]]
+        s = 0.5 * (la + lb + lc)
+        area = np.sqrt(np.maximum(s * (s - la) * (s - lb) * (s - lc), 0.0))
+        verts = tri[:, 3:]
+        n = self.n
+        cnt = np.bincount(verts.ravel(), minlength=n)
+        tot = np.bincount(verts.ravel(), weights=np.repeat(area, 3), minlength=n)
+        a0 = math.sqrt(3.0) / 4.0 * self.a ** 2
+        ratio = np.where(cnt > 0, tot / np.maximum(cnt, 1) / a0, 1.0)
+        ratio = np.maximum(ratio, 0.25)         # degenerate triangles: bounded correction per pass
+        f = np.ones(len(L))
+        f[hit] = (ratio[ij[hit, 0]] * ratio[ij[hit, 1]]) ** -0.25
+        return self.rest_ref - L * f
+
     # -- checkpoint state --------------------------------------------------------
     def state(self):
         return {"rng": self.rng.bit_generator.state, "t_last": self.t_last, "melted": self.melted,
+                "exchanged": self.exchanged,
                 "refrozen": self.refrozen, "passes": self.passes, "loose": self.loose,
                 "last_max_lam_dt": getattr(self, "last_max_lam_dt", 0.0), "max_lam_dt": self.max_lam_dt}
 
@@ -179,21 +248,27 @@ class Creep:
         self.rng.bit_generator.state = s["rng"]
         self.t_last, self.melted, self.refrozen, self.passes = s["t_last"], s["melted"], s["refrozen"], s["passes"]
         self.loose, self.last_max_lam_dt, self.max_lam_dt = s["loose"], s["last_max_lam_dt"], s["max_lam_dt"]
+        self.exchanged = s.get("exchanged", 0)
 
     def measure(self):
-        return {"melted": self.melted, "refrozen": self.refrozen, "loose": self.loose,
+        return {"melted": self.melted, "refrozen": self.refrozen, "loose": self.loose, "exchanged": self.exchanged,
                 "lambda_dt_max": getattr(self, "last_max_lam_dt", 0.0)}
 
     def report(self):
         return {"A_requested": self.A, "A_raw": self.A_raw, "lattice_constant_c": self.c,
                 "bond_volume_m3": self.V, "K": self.K, "refreeze_rate": self.refreeze_rate,
+                "relax_volume": self.volume, "relax_break_stretch": self.break_stretch,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
                 "max_lambda_dt": self.max_lam_dt}
 
 
-def install(sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, A_phys=2.4e-24, melt_mode="relax"):
+def install(sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, A_phys=2.4e-24, melt_mode="relax",
+            volume="linear", break_stretch=0.0):
     """Create the creep engine, add it to the scene and to the runner's outputs."""
-    c = sim.add_engine(Creep(sim, A, K, refreeze_rate, melt=melt, mode=mode, seed=seed, melt_mode=melt_mode))
+    if volume == "area" and sim.setup.packing.dim != 2:
+        raise ValueError(("relax_volume", "area is implemented for 2D (dim=2) only"))
+    c = sim.add_engine(Creep(sim, A, K, refreeze_rate, melt=melt, mode=mode, seed=seed, melt_mode=melt_mode,
+                             volume=volume, break_stretch=break_stretch))
     scale = A / A_phys
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
     sim.runner.info["creep"] = c.report()

@@ -271,6 +271,11 @@ P("refreeze_rate", float, 0.01, "1/s", "lambda_f: rate at which touching unbonde
 P("melt_mode", str, "relax", "-", "relax: a melted bond refreezes at once, releasing its deviatoric strain; "
   "break: it breaks (paper's rule; refreezes only while touching)", "choice (see engines/creep.py)",
   choices=("relax", "break"))
+P("relax_break_stretch", float, 0.0, "-", "relax mode: a melted bond that would rest longer than a(1 + this) "
+  "breaks instead (neighbour exchange; 0 = never)", "choice (spreading: base bonds reach 1.4 a by 3 yr)", lo=0, hi=5)
+P("relax_volume", str, "linear", "-", "relax mode: the volumetric strain kept by linear trace removal (small "
+  "strain) or by each particle's bonded-triangle rest area (area; 2D, finite strain)",
+  "choice (spreading: Fig. 4 strains of order 1)", choices=("linear", "area"))
 P("melt", bool, True, "-", "melting on (off: refreezing only)", "choice")
 P("stress", float, 1e5, "Pa", "glen_creep: applied uniaxial compressive stress", "choice (below fracture)",
   lo=0, lo_open=True, hi=1e8)

@@ -57,7 +57,8 @@ def add_creep(sim):
     v = sim.vals
     try:
         return creep.install(sim, v["A"], v["melt_period"], v["refreeze_rate"], melt=v["melt"],
-                             mode=v["creep_mode"], seed=v["seed"], A_phys=v["A_phys"], melt_mode=v["melt_mode"])
+                             mode=v["creep_mode"], seed=v["seed"], A_phys=v["A_phys"], melt_mode=v["melt_mode"],
+                             volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0))
     except ValueError as e:
         P.fail(P.ParamError(*e.args[0]))
 
@@ -108,6 +109,8 @@ class Setup:
             raise P.ParamError("prestress", "a cryostatic prestress needs untilted gravity (tilt=0)")
         if has_water(vals) and vals["tilt"] != 0.0:
             raise P.ParamError("tilt", "water needs untilted gravity (tilt=0): the water surface is horizontal")
+        if vals.get("relax_volume") == "area" and vals["dim"] != 2:
+            raise P.ParamError("relax_volume", "area is implemented for 2D (dim=2) only")
         if vals["t_end"] / self.dt > 5e8:
             raise P.ParamError("t_end", f"needs {vals['t_end'] / self.dt:.3g} steps (more than 5e8)")
 

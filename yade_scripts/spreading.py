@@ -5,7 +5,25 @@ The simulated ice is softer than real ice by A / A_phys (the paper: about 1e5), 
 simulated time maps to physical time as t_phys = t_sim A / A_phys.  Snapshots are
 taken at the physical times ``out_years`` (default 0, 3, 5, 7 years) for the
 comparison with the full-Stokes solution (analysis/stokes_spreading.py).
-summary.json gives the block height and base width at those times.
+summary.json gives the block height and base width at those times;
+analysis/spreading_compare.py compares the outlines with the full-Stokes FEM (make fig4).
+
+Scene-level choices for the large (order-1) strain of 7 years (measured on the a = 3 m block,
+110 particles; the numbers are in the README):
+
+* ``relax_volume=area``: each particle keeps its bonded-triangle area.  The default linear
+  trace removal keeps the sum of bond stretches, which at finite strain compacts the lower
+  third of the block by 25 % by 3 yr (height -10.6 %, occupied area -7 %).
+* ``eps_c=0.05``: no fracture (a creep benchmark).  A fractured relax-mode bond repels with its
+  accumulated rest offset: with eps_c = 3e-4 (a = 2 m) a cascade broke 95 % of the bonds at 1.6 yr.
+* ``local_damping=0.3``: damps the vibrations the melt events inject (at the derived 0.07 the
+  kinetic energy was about 10x higher and the 3-yr base 6.6 % wider).
+* ``relax_break_stretch=0.35``: a melted bond that would rest beyond 1.35 a breaks (neighbour
+  exchange at the stretched base).  Without it the run blows up at 3.2 yr; with it at 3.5 yr.
+  The blow-up comes at the same physical time at A = 1.2e-19 (3.2 yr, no exchange), so it is
+  the lattice's finite-strain limit, not inertia; at 1.2e-19 with the exchange the block slumps
+  into a granular pile between 3.6 and 4 yr (278 bonds exchanged).
+* a = 3 m: a 7-year run would take 9-15 min on one core (the run stops at 3.5 yr after 4-7 min).
 """
 import os
 import sys
@@ -16,9 +34,11 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))
 from engines import params, scene  # noqa: E402
 from engines.creep import SECONDS_PER_YEAR  # noqa: E402
 
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + scene.CREEP + ["out_years"],
-                      Lx=30.0, Lz=30.0, Ly=10.0, floor="frictionless", A=2.4e-19, t_end=0.0 + 2209.0,
-                      damp_gravity=True)
+TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + scene.CREEP
+                      + ["relax_volume", "relax_break_stretch", "out_years"],
+                      Lx=30.0, Lz=30.0, Ly=10.0, floor="frictionless", A=2.4e-19, t_end=2209.0,
+                      damp_gravity=True, a=3.0, eps_c=0.05, melt_period=15, refreeze_rate=1.0,
+                      relax_volume="area", relax_break_stretch=0.35, local_damping=0.3)
 
 
 def sim_time(v, years):
