@@ -117,6 +117,26 @@ def rel(key, ref_key=None, ref=None, sigma_key=None):
     return f
 
 
+def spreading_error(s, m):
+    """Relative error of the base-width growth by the last comparison time against the FEM."""
+    sys.path.insert(0, ROOT)
+    from analysis import spreading_compare as sc
+    out = m["parameters"]["out"]["value"]
+    run = sc.load_run(out if os.path.isabs(out) else os.path.join(ROOT, out))
+    W, _, H = run["size"]
+    fem, _ = sc.fem_outlines(W, H, rho=run["rho"], g=run["g"], A=run["A_phys"], out_years=run["out_years"],
+                             cache_dir=sc.FEM_DEFAULT_CACHE)
+    rows, _ = sc.compare(run, fem)
+    r0 = rows[0]
+    last = [r for r in rows if r["t_years"] > 0 and r["base_width_particle_m"] == r["base_width_particle_m"]]
+    if not last:
+        raise KeyError("no comparison time after t = 0 reached")
+    r = last[-1]
+    gp = r["base_width_particle_m"] - r0["base_width_particle_m"]
+    gf = r["base_width_fem_m"] - r0["base_width_fem_m"]
+    return gp / gf - 1.0, None
+
+
 def glen_error(s, m):
     """Relative error of the measured rate factor against the requested A, and its 1-sigma."""
     return float(s["A_measured"]) / float(s["A_requested"]) - 1.0, float(s["A_measured_err"]) / float(s["A_requested"])
@@ -188,15 +208,15 @@ def verifications():
              "changes; only the K sweep changes it."))
     # -- optional: continuum spreading (issue 6) and the fragment exponent (issue 4)
     v.append(Verification(
-        "spreading", "Continuum spreading (Fig. 4 particle block against full-Stokes FEM)", "spreading",
-        "the full-Stokes Glen n = 3 outline (analysis/stokes_spreading.py)",
-        ["a=2", "t_end=3.2", "out_years=[0,0.01]", "melt_period=10"], rel("continuum_rel_error"),
-        [dt_knob((0.3, 0.6)), a_knob([2.0, 3.0], base=2.0)], optional=True,
+        "spreading", "Continuum spreading (Fig. 4 block, base-width growth at 3 yr against full-Stokes FEM)",
+        "spreading", "the full-Stokes Glen n = 3 outline (analysis/stokes_spreading.py) of the same effective block",
+        ["t_end=950", "out_years=[0,3]"], spreading_error,
+        [dt_knob((0.3, 0.6)), a_knob([2.0, 3.0], base=3.0)], optional=True,
         requires="analysis/spreading_compare.py",
-        note="Not swept: analysis/spreading_compare.py compares a run's outlines with the FEM at 3-7 physical "
-             "years, and a particle run to those times takes hours and currently fails at about 1.6 years "
-             "(README, Known limits); the entry runs once spreading.py's summary carries a scalar "
-             "`continuum_rel_error` for a short run."))
+        note="Error: (W(3 yr) - W(0)) of the particle block's base against the FEM's, relative "
+             "(analysis/spreading_compare.py; the FEM runs once per effective block size and is cached "
+             "in data/fem_fig4/). 3 physical years is the last comparison time the particle run reaches "
+             "(it goes unstable at 3.5 yr, README Known limits)."))
     v.append(Verification(
         "fragments", "Fragment-size exponent (calving block, Eq. 2 fit early in the event)", "calving",
         "tau = (2D-1)/D = 1.5 in 2D (crack branching and merging)",
