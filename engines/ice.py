@@ -240,13 +240,15 @@ def prestress(O, scene, packing, rho, g, level=None, rho_w=0.0):
     layers = np.unique(np.round(zs / (0.01 * packing.a))) * 0.01 * packing.a
     radius = float(np.median(scene["radius"]))
     vol = float(np.median(scene["mass"])) / rho
-    fmax = 0.0
-    for i in O.interactions:
-        if not (i.isReal and i.id1 < n and i.id2 < n) or i.phys.cohesionBroken:
-            continue
-        zm = 0.5 * (O.bodies[i.id1].state.pos[2] + O.bodies[i.id2].state.pos[2])
-        p = cryostatic_pressure(zm, layers, rho, g, level, rho_w, radius)
-        f = float(cryostatic_bond_force(p, vol, packing.a, packing.dim))
-        i.phys.unp = i.geom.penetrationDepth - f / i.phys.kn
-        fmax = max(fmax, f)
+    bonds = [i for i in O.interactions
+             if i.isReal and i.id1 < n and i.id2 < n and not i.phys.cohesionBroken]
+    if not bonds:
+        return 0.0
+    ij = np.array([(i.id1, i.id2) for i in bonds])
+    zm = 0.5 * (zs[ij[:, 0]] + zs[ij[:, 1]])        # bodies 0..n-1 sit at the packing's positions
+    f = cryostatic_bond_force(cryostatic_pressure(zm, layers, rho, g, level, rho_w, radius), vol, packing.a,
+                              packing.dim)
+    for i, fk in zip(bonds, f.tolist()):
+        i.phys.unp = i.geom.penetrationDepth - fk / i.phys.kn
+    fmax = float(f.max())
     return fmax

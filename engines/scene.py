@@ -126,7 +126,7 @@ class Setup:
         pos = self.packing.pos
         lo, hi = pos.min(0), pos.max(0)
         L = float(np.max(hi - lo)) + self.packing.a
-        free = v["floor"] == "none" and not v.get("water")
+        free = v["floor"] == "none" and not has_water(v)
         fall = 0.5 * v["g"] * v["t_end"] ** 2 if free else 0.0
         m = 5.0 * L
         lo, hi = lo - m, hi + m
