@@ -29,6 +29,23 @@ stored in data/calibration.json; ``creep_mode=calibrated`` uses A_raw = A / c so
 that a run gets the A it asks for, ``raw`` uses A_raw = A.  Fracture (a bond at
 its fracture strain) stays YADE's own, per step.
 
+Fracture of crept bonds (``creep_fracture``).  A relax-mode bond that has crept in
+compression rests at an overlap ``unp`` that grows with the strain.  YADE 2023.02a erases a
+fragile bond that fails in tension even while its spheres overlap; the collider then
+recreates the pair as a fresh contact with no rest overlap, which repels with kn times the
+whole overlap (measured on two spheres resting at an overlap of 0.2 R: a force 400 times the
+bond strength, from the first step).  In a flowing block every such fracture injects
+energy, and on the Figs. 5-6 slope the cascade broke 95 % of the bonds within 3 s.  With
+``creep_fracture=pass`` (default) the engine switches YADE's fragility off for the ice
+(material and bonds): a bond at its strength then yields (force held at the strength) and
+this engine breaks it at its next pass; broken pairs stay in contact with their rest
+overlap, take no tension, and are erased by YADE only once their spheres have separated
+(``unpMax`` = 0), so a fracture never repels.  The criteria are YADE's own: tension
+-F_n >= normalAdhesion (or ``unp`` lowered by a tensile yield since the last pass), shear
+|F_s| >= shearAdhesion + F_n tan(phi).  The price is that fracture lags by up to K steps,
+during which the bond carries its strength; a shear slip that unloads again before the pass
+is not caught.  ``creep_fracture=law`` keeps YADE's fragile bonds (the kick included).
+
 Random numbers come from their own seeded numpy generator whose state is saved
 with checkpoints, so a restarted run draws the same numbers.
 """
@@ -56,7 +73,7 @@ class Creep:
     name = "creep"
 
     def __init__(self, sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, melt_mode="relax",
-                 volume="linear", break_stretch=0.0):
+                 volume="linear", break_stretch=0.0, fracture="pass"):
         self.O = sim.O
         self.n = sim.setup.packing.n
         mp = sim.setup.micro
@@ -84,6 +101,9 @@ class Creep:
         self.volume = volume            # relax: how the volumetric part is kept (linear | area); see relax()
         self.break_stretch = break_stretch  # relax: a melted bond resting beyond a(1 + this) breaks (0: never)
         self.exchanged = 0
+        self.fracture = fracture        # pass: this engine breaks bonds at their strength; law: YADE's fragile bonds
+        self.fractured = 0              # bonds this engine broke at their strength
+        self._unp = {}                  # (id1, id2) -> unp of every intact bond after the last pass
         self._tri_key, self._tri = None, None
         self.a = sim.setup.packing.a
         self.dim = sim.setup.packing.dim
@@ -105,20 +125,41 @@ class Creep:
         if dt <= 0:
             return
         n = self.n
-        bonds, energy, loose = [], [], []
-        ikn, iks = 0.5 / self.kn, 0.5 / self.ks if self.ks > 0 else 0.0
+        bonds, energy, loose, unps, pens = [], [], [], [], []
+        kn = self.kn
+        ikn, iks = 0.5 / kn, 0.5 / self.ks if self.ks > 0 else 0.0
         ikr = 0.5 / self.kr if self.kr > 0 else 0.0
         iktw = 0.5 / self.ktw if self.ktw > 0 else 0.0
+        check = self.fracture == "pass"
+        old, new_unp, tol = self._unp, {}, 1e-12 * self.a
         for i in O.interactions:
             if not i.isReal or i.id1 >= n or i.id2 >= n:
                 continue
             ph = i.phys
             if ph.cohesionBroken:
                 loose.append(i)
-            elif self.melt:
+                continue
+            pen, unp = i.geom.penetrationDepth, ph.unp
+            fs2 = ph.shearForce.squaredNorm()
+            if check:
+                # YADE's failure criteria on the forces the law has just computed (Fn > 0 compressive)
+                fn = kn * (pen - unp)
+                ms = max(ph.shearAdhesion + fn * ph.tangensOfFrictionAngle, 0.0)
+                key = (i.id1, i.id2)
+                prev = old.get(key)
+                if (-fn >= ph.normalAdhesion * (1.0 - 1e-9) or fs2 >= ms * ms * (1.0 - 1e-9)
+                        or (prev is not None and prev - unp > tol)):
+                    ice.break_bond(i)
+                    self.fractured += 1
+                    continue
+                new_unp[key] = unp
+            if self.melt:
                 bonds.append(i)
-                energy.append(ph.normalForce.squaredNorm() * ikn + ph.shearForce.squaredNorm() * iks
+                unps.append(unp)
+                pens.append(pen)
+                energy.append(ph.normalForce.squaredNorm() * ikn + fs2 * iks
                               + ph.moment_bending.squaredNorm() * ikr + ph.moment_twist.squaredNorm() * iktw)
+        self._unp = new_unp
         if self.melt and bonds:
             lam = self.coef * np.asarray(energy)
             self.last_max_lam_dt = float(lam.max() * dt)
@@ -134,7 +175,7 @@ class Creep:
                 for k in hit:
                     ice.break_bond(bonds[k])
             elif len(hit):
-                self.relax(bonds, hit)
+                self.relax(bonds, hit, np.asarray(unps), np.asarray(pens))
             self.melted += len(hit)
         if self.refreeze_rate > 0 and loose:
             pf = -math.expm1(-self.refreeze_rate * dt)
@@ -146,7 +187,7 @@ class Creep:
         self.passes += 1
         self.wall += time.perf_counter() - t0
 
-    def relax(self, bonds, hit):
+    def relax(self, bonds, hit, unp, pen):
         """Release the deviatoric elastic strain of the bonds ``bonds[hit]``.
 
         A melted bond's rest length is changed by Delta (a fraction of a) so that
@@ -158,8 +199,6 @@ class Creep:
         n, dim = self.n, self.dim
         ij = np.array([(b.id1, b.id2) for b in bonds])
         # bond stretch (extension positive) relative to its rest state, per unit length
-        unp = np.array([b.phys.unp for b in bonds])
-        pen = np.array([b.geom.penetrationDepth for b in bonds])
         stretch = (unp - pen) / self.a
         flat = ij.ravel()
         cnt = np.maximum(np.bincount(flat, minlength=n), 1)
@@ -183,8 +222,14 @@ class Creep:
                 new[k] = unp[k]
             self.exchanged += len(gone)
         touched = np.nonzero(np.abs(new - unp) > 0)[0]
+        check = self.fracture == "pass"
         for k in touched:
-            bonds[k].phys.unp = new[k]
+            b = bonds[k]
+            b.phys.unp = new[k]
+            if check:
+                key = (b.id1, b.id2)
+                if key in self._unp:
+                    self._unp[key] = float(new[k])
         for k in hitset:
             b = bonds[k]
             b.phys.shearForce = (0.0, 0.0, 0.0)
@@ -240,7 +285,8 @@ class Creep:
     # -- checkpoint state --------------------------------------------------------
     def state(self):
         return {"rng": self.rng.bit_generator.state, "t_last": self.t_last, "melted": self.melted,
-                "exchanged": self.exchanged,
+                "exchanged": self.exchanged, "fractured": self.fractured,
+                "unp": [[a, b, u] for (a, b), u in self._unp.items()],
                 "refrozen": self.refrozen, "passes": self.passes, "loose": self.loose,
                 "last_max_lam_dt": getattr(self, "last_max_lam_dt", 0.0), "max_lam_dt": self.max_lam_dt}
 
@@ -249,26 +295,47 @@ class Creep:
         self.t_last, self.melted, self.refrozen, self.passes = s["t_last"], s["melted"], s["refrozen"], s["passes"]
         self.loose, self.last_max_lam_dt, self.max_lam_dt = s["loose"], s["last_max_lam_dt"], s["max_lam_dt"]
         self.exchanged = s.get("exchanged", 0)
+        self.fractured = s.get("fractured", 0)
+        self._unp = {(int(a), int(b)): float(u) for a, b, u in s.get("unp", [])}
 
     def measure(self):
         return {"melted": self.melted, "refrozen": self.refrozen, "loose": self.loose, "exchanged": self.exchanged,
+                "fractured": self.fractured,
                 "lambda_dt_max": getattr(self, "last_max_lam_dt", 0.0)}
 
     def report(self):
         return {"A_requested": self.A, "A_raw": self.A_raw, "lattice_constant_c": self.c,
                 "bond_volume_m3": self.V, "K": self.K, "refreeze_rate": self.refreeze_rate,
                 "relax_volume": self.volume, "relax_break_stretch": self.break_stretch,
+                "creep_fracture": self.fracture,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
                 "max_lambda_dt": self.max_lam_dt}
 
 
+def make_ductile(O, n):
+    """Switch YADE's fragility off for the ice: its material (bonds made later: refreezing)
+    and every bond between the first n bodies; unpMax = 0 erases a broken pair once apart."""
+    from .ice import ICE_LABEL
+    for m in O.materials:
+        if getattr(m, "label", "") == ICE_LABEL:
+            m.fragile = False
+    for i in O.interactions:
+        if i.isReal and i.id1 < n and i.id2 < n:
+            i.phys.fragile = False
+            i.phys.unpMax = 0.0
+
+
 def install(sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, A_phys=2.4e-24, melt_mode="relax",
-            volume="linear", break_stretch=0.0):
+            volume="linear", break_stretch=0.0, fracture="pass"):
     """Create the creep engine, add it to the scene and to the runner's outputs."""
     if volume == "area" and sim.setup.packing.dim != 2:
         raise ValueError(("relax_volume", "area is implemented for 2D (dim=2) only"))
+    if fracture not in ("pass", "law"):
+        raise ValueError(("creep_fracture", f"{fracture!r} is not one of pass, law"))
+    if fracture == "pass":
+        make_ductile(sim.O, sim.setup.packing.n)
     c = sim.add_engine(Creep(sim, A, K, refreeze_rate, melt=melt, mode=mode, seed=seed, melt_mode=melt_mode,
-                             volume=volume, break_stretch=break_stretch))
+                             volume=volume, break_stretch=break_stretch, fracture=fracture))
     scale = A / A_phys
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
     sim.runner.info["creep"] = c.report()

@@ -277,6 +277,9 @@ P("relax_volume", str, "linear", "-", "relax mode: the volumetric strain kept by
   "strain) or by each particle's bonded-triangle rest area (area; 2D, finite strain)",
   "choice (spreading: Fig. 4 strains of order 1)", choices=("linear", "area"))
 P("melt", bool, True, "-", "melting on (off: refreezing only)", "choice")
+P("creep_fracture", str, "pass", "-", "with creep: pass = bonds yield at their strength and the creep pass "
+  "breaks them (a broken crept bond keeps its rest overlap: no repulsion kick); law = YADE's fragile bonds",
+  "measured (engines/creep.py: the law's kick broke 95 % of the slope's bonds)", choices=("pass", "law"))
 P("stress", float, 1e5, "Pa", "glen_creep: applied uniaxial compressive stress", "choice (below fracture)",
   lo=0, lo_open=True, hi=1e8)
 # --- water ----------------------------------------------------------------------

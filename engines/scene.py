@@ -28,7 +28,7 @@ BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity", "strengt
 ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "friction",
        "contact_damping", "local_damping", "damp_gravity", "prestress", "dashpot"]
 ENV = ["g", "tilt", "floor", "floor_friction", "floor_kn", "floor_ks"]
-CREEP = ["A", "A_phys", "creep_mode", "melt_period", "refreeze_rate", "melt", "melt_mode"]
+CREEP = ["A", "A_phys", "creep_mode", "melt_period", "refreeze_rate", "melt", "melt_mode", "creep_fracture"]
 WATER = ["water_level", "rho_w", "drag_cd", "air_drag", "water_period"]
 
 
@@ -58,7 +58,8 @@ def add_creep(sim):
     try:
         return creep.install(sim, v["A"], v["melt_period"], v["refreeze_rate"], melt=v["melt"],
                              mode=v["creep_mode"], seed=v["seed"], A_phys=v["A_phys"], melt_mode=v["melt_mode"],
-                             volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0))
+                             volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
+                             fracture=v.get("creep_fracture", "pass"))
     except ValueError as e:
         P.fail(P.ParamError(*e.args[0]))
 

@@ -71,17 +71,22 @@ def test_no_flow_without_creep(scene_runner):
 
 
 def test_refreezing_rate(scene_runner):
-    """A loose pile (bonds broken at start), melting off: unbonded contacts refreeze at lambda_f."""
+    """A loose pile (bonds broken at start), melting off: unbonded contacts refreeze at lambda_f.
+
+    Estimator: refreezing events / integral of the loose-contact count over time, which does not
+    depend on contacts the settling pile makes or loses.  About 350 events: Poisson error 5 %."""
     lam_f = 5.0
-    r = scene_runner("block", "Lx=10", "Lz=6", "porosity=0.999", "creep=1", "melt=0", f"refreeze_rate={lam_f}",
-                     "melt_period=10", "t_end=0.6", "record_every=0.01")
+    r = scene_runner("block", "Lx=24", "Lz=10", "porosity=0.999", "creep=1", "melt=0", f"refreeze_rate={lam_f}",
+                     "melt_period=10", "t_end=0.5", "record_every=0.01")
     assert r.rc == 0, r.stderr
     ts = pd.read_csv(r.out + "/timeseries.csv")
-    ts = ts[ts["loose"] > 0]
-    t, n = ts["t"].to_numpy(), ts["loose"].to_numpy()
-    m = (t > 0.02) & (t < 0.45)
-    rate = -np.polyfit(t[m], np.log(n[m]), 1)[0]
-    assert rate == pytest.approx(lam_f, rel=0.10)
+    t, loose, frozen = ts["t"].to_numpy(), ts["loose"].to_numpy(), ts["refrozen"].to_numpy()
+    w = np.nonzero((t > 0.02) & (t < 0.45))[0]
+    i0, i1 = w[0], w[-1]
+    events = frozen[i1] - frozen[i0]
+    assert events > 200
+    rate = events / np.trapz(loose[i0:i1 + 1], t[i0:i1 + 1])
+    assert rate == pytest.approx(lam_f, rel=0.12)
 
 
 def test_creep_restart_equals_uninterrupted(scene_runner):

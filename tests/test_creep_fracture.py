@@ -1,0 +1,49 @@
+"""Fracture of crept bonds (engines/creep.py, creep_fracture).
+
+Reference: energy conservation.  Two spheres, the bond resting at an overlap of 0.2 R (crept in
+compression), one sphere pulled away with a kinetic energy of 4x the bond's elastic energy at
+its strength; nothing else acts, so the kinetic energy once the spheres are apart cannot exceed
+the initial one.  YADE's fragile bond (law) erases the pair at the break while the spheres
+overlap and recreates it without rest overlap: the repulsion multiplies the energy by about
+1e4.  The ductile bond broken at the creep pass (pass, the default) loses energy, as it must.
+"""
+import json
+import os
+import subprocess
+
+import pandas as pd
+import pytest
+
+from conftest import PY, ROOT
+
+
+def pair(mode):
+    p = subprocess.run([PY, os.path.join(ROOT, "tests", "crept_pair.py"), mode], capture_output=True, text=True,
+                       timeout=300, env=dict(os.environ, OMP_NUM_THREADS="1"), cwd=ROOT)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def test_pass_breaks_a_crept_bond_without_a_kick():
+    r = pair("pass")
+    assert r["broke"] and r["apart"] and r["fractured_by_pass"] == 1
+    assert r["ek"] <= r["ek0"]
+    assert r["ek"] >= 0.25 * r["ek0"]       # it did separate: the bond took at most its share
+
+
+def test_law_kicks_a_crept_bond_apart():
+    """Why pass is the default: YADE 2023.02a's fragile break of an overlapping crept bond."""
+    r = pair("law")
+    assert r["broke"] and r["apart"]
+    assert r["ek"] > 100 * r["ek0"]
+
+
+def test_crept_slope_keeps_its_bonds(scene_runner):
+    """The Figs. 5-6 block, fully anchored, creep on: with the law's kick 95 % of the bonds were
+    gone by 3 s (measured); with the pass, fractures stay at the front (under 10 % by 3 s)."""
+    r = scene_runner("slope", "anchor_fraction=1.0", "t_end=3", "record_every=0.5")
+    assert r.rc == 0, r.stderr
+    ts = pd.read_csv(r.out + "/timeseries.csv")
+    assert ts["bonds"].iloc[-1] > 0.9 * ts["bonds"].iloc[0]
+    assert ts["fractured"].iloc[-1] > 0           # the pass does break bonds
+    assert r.manifest["status"] == "complete"
