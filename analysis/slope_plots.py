@@ -18,6 +18,9 @@ SWEEP_DIR holds one folder per run (data/slope_anchors.table).  Writes
   maximum-likelihood power law and its +-1 sigma band, and the paper's s^-2.3;
 * sweep.json -- per run: anchored fraction, seed, class, switch time, COM
   velocities; the critical anchored fraction bracket; the fitted exponent.
+
+The figures and the bracket use the sweep proper: its creep runs, unless it holds more
+creep-off runs; the rest (``critical_comparison``) are comparison lines in Fig. 7.
 """
 import json
 import os
@@ -241,11 +244,17 @@ def main(argv):
             row["reason"] = r["m"].get("reason")
         table.append(row)
     done = [r for r in runs if r["s"] is not None]
-    out = {"runs": table, "critical": critical_bracket([r for r in done if not r["creep"]]),
-           "critical_creep": critical_bracket([r for r in done if r["creep"]]) if any(r["creep"] for r in done)
-           else None}
-    surging = [r for r in done if r["cls"] == "surging" and not r["creep"]]
-    quiet = [r for r in done if r["cls"] == "quiescent" and not r["creep"]]
+    # the figures and the critical bracket come from the sweep proper: the creep runs unless the
+    # sweep holds more creep-off runs (the others are the comparison lines of Fig. 7)
+    n_creep = sum(r["creep"] for r in done)
+    creep = n_creep >= len(done) - n_creep
+    main_runs = [r for r in done if r["creep"] == creep]
+    other = [r for r in done if r["creep"] != creep]
+    out = {"runs": table, "sweep_creep": creep, "critical": critical_bracket(main_runs),
+           "critical_comparison": critical_bracket(other) if other else None}
+    surging = [r for r in main_runs if r["cls"] == "surging"]
+    quiet = [r for r in main_runs if r["cls"] == "quiescent"]
+    done = main_runs
     if "fig5" in which and (surging or done):
         r = min(surging or done, key=lambda r: (r["f"], r["seed"]))
         plot_snapshots(r, os.path.join(figdir, "fig5_surge.png"),
@@ -260,7 +269,7 @@ def main(argv):
     if "fig7" in which:
         plot_ke(runs, os.path.join(figdir, "fig7_kinetic_energy.png"))
     if "fig3b" in which:
-        spec = surge_spectrum([r for r in done if not r["creep"]])
+        spec = surge_spectrum(main_runs)
         if spec is not None:
             plot_spectrum(spec, os.path.join(figdir, "fig3b_surge_fragments.png"))
             f = spec["fit"]
