@@ -307,7 +307,7 @@ class Creep:
         return {"A_requested": self.A, "A_raw": self.A_raw, "lattice_constant_c": self.c,
                 "bond_volume_m3": self.V, "K": self.K, "refreeze_rate": self.refreeze_rate,
                 "relax_volume": self.volume, "relax_break_stretch": self.break_stretch,
-                "creep_fracture": self.fracture,
+                "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
                 "max_lambda_dt": self.max_lam_dt}
 
