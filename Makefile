@@ -99,10 +99,9 @@ $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done analysis/calving_figures.py an
 # make fig4: the particle spreading run at spreading.py's defaults (a = 3 m, 110 particles, 7 physical
 # years = 2209 s simulated), the FEM outlines (analysis/stokes_spreading.py at its converged default, run
 # once and cached in data/fem_fig4/, ~10 s), the table runs/fig4/fig4_compare.{csv,md} and
-# figures/fig4_spreading.png.  Measured on one core: make fig4 takes 3.6 min (the particle run stops as
-# unstable at 3.5 physical years, t = 1102 s, after 215-262 s wall; about 7 min with the other core busy),
-# so the 5 and 7 yr rows read "not reached"; a run reaching 7 yr would take 9-15 min.  An unstable run
-# (exit 3) still makes the figure from the snapshots it wrote; an FEM change needs rm data/fem_fig4/*.
+# figures/fig4_spreading.png.  Measured: the particle run reaches 7 yr in 494 s wall with the other core
+# busy (after 3 yr the block slumps; see README).  An unstable run (exit 3) still makes the figure from
+# the snapshots it wrote; an FEM change needs rm data/fem_fig4/*.
 FIG4_RUN := $(RUNS)/fig4/particles
 .PHONY: fig4
 fig4: $(FIG)/fig4_spreading.png
