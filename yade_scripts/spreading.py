@@ -19,8 +19,8 @@ Scene-level choices for the large (order-1) strain of 7 years (measured on the a
 * ``local_damping=0.3``: damps the vibrations the melt events inject (at the derived 0.07 the
   kinetic energy was about 10x higher and the 3-yr base 6.6 % wider).
 * ``relax_break_stretch=0.35``: a melted bond that would rest beyond 1.35 a breaks (neighbour
-  exchange at the stretched base).  Without it the run blew up at 3.2 yr (measured with YADE's
-  fragile law, before creep_fracture=pass).  With it the run completes 7 yr, but from the first
+  exchange at the stretched base).  Without it the run is stopped as unstable at 3.26 yr (particles
+  left the domain; measured with creep_fracture=pass, as before it).  With it the run completes 7 yr, but from the first
   exchange (2.87 yr) on it shows kinetic-energy bursts and by 5 yr the block has slumped into a
   granular pile (README: Fig. 4), as it did at A = 1.2e-19 between 3.6 and 4 yr: the lattice's
   finite-strain limit, not inertia.
