@@ -143,3 +143,21 @@ def test_domain_has_no_free_fall_allowance_on_a_floor():
     vals, _ = P.parse(table, ["t_end=10", "Lx=6", "Lz=6", "floor=none"])
     lo, hi, extent = scene.Setup(vals).domain()
     assert lo[2] < -0.5 * 9.81 * 10 ** 2
+
+
+def test_time_step_does_not_depend_on_the_callers_threads(tmp_path):
+    """The stable dt comes from an eigensolver whose last bits depended on how many threads
+    OpenBLAS used (OMP_NUM_THREADS at numpy's import): one ulp of dt sent a creeping slope to
+    21 instead of 29 fractures.  The scenes pin OpenBLAS to one thread before numpy loads."""
+    import subprocess
+    from conftest import PY, ROOT
+    dts = []
+    for k, omp in enumerate(("1", "2")):
+        out = tmp_path / f"omp{omp}"
+        env = dict(os.environ, CI="1", OMP_NUM_THREADS=omp)
+        p = subprocess.run([PY, os.path.join(ROOT, "yade_scripts", "block.py"), f"out={out}", "Lx=6", "Lz=4",
+                            "t_end=0.001"], capture_output=True, text=True, env=env, timeout=300)
+        assert p.returncode == 0, p.stderr
+        with open(out / "manifest.json") as f:
+            dts.append(json.load(f)["info"]["dt_limit"])
+    assert dts[0] == dts[1]

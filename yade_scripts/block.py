@@ -7,6 +7,7 @@ Parameters: README "Parameters" (engines/params.py holds each definition).
 """
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 import numpy as np
 

@@ -27,6 +27,7 @@ and 3A are not reproduced yet (issue 4).
 """
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 import numpy as np
 

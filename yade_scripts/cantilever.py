@@ -7,6 +7,7 @@ the block's effective height H and thickness t (a in 2D).  No gravity.
 """
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 import numpy as np
 

@@ -17,6 +17,7 @@ shear grips, and the frictionless floor leaves the stress uniform.
 import math
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 import numpy as np
 

@@ -21,6 +21,7 @@ from t = 0), and the figures (analysis/slope_plots.py, against the t = 0 snapsho
 """
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 import numpy as np
 

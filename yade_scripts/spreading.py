@@ -28,6 +28,7 @@ Scene-level choices for the large (order-1) strain of 7 years (measured on the a
 """
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 import numpy as np
 

@@ -9,6 +9,7 @@ grip strain at peak force, fragments are counted.
 """
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines import loading, params, scene  # noqa: E402

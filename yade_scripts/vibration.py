@@ -11,6 +11,7 @@ total averaged over the first and the last tenth of the run (many periods).
 import math
 import os
 import sys
+os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 import numpy as np
 
