@@ -21,7 +21,7 @@ Scene-level choices for the large (order-1) strain of 7 years (measured on the a
 * ``relax_break_stretch=0.35``: a melted bond that would rest beyond 1.35 a breaks (neighbour
   exchange at the stretched base).  Without it the run is stopped as unstable at 3.26 yr (particles
   left the domain; measured with creep_fracture=pass, as before it).  With it the run completes 7 yr, but from the first
-  exchange (2.87 yr) on it shows kinetic-energy bursts and by 5 yr the block has slumped into a
+  exchange (2.9 yr) on it shows kinetic-energy bursts and by 5 yr the block has slumped into a
   granular pile (README: Fig. 4), as it did at A = 1.2e-19 between 3.6 and 4 yr: the lattice's
   finite-strain limit, not inertia.
 * a = 3 m: the 7-year run takes about 8 min on one core.
