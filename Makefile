@@ -140,12 +140,13 @@ report: setup
 
 # ---------------------------------------------------------------- slope and surge (issue 5)
 # Paper Figs. 5, 6, 7 and 3B from one sweep of the anchored fraction of the lower base
-# (data/slope_anchors.table: 16 runs of yade_scripts/slope.py, a = 2.5 m, t_end = 15 s, two at a time;
-# measured 32 min one at a time on the shared 2-core machine, 46-183 s per run: about 10 min with jobs=2 when free).
+# (data/slope_anchors.table: 16 runs of yade_scripts/slope.py, a = 2.5 m, t_end = 15 s, two at a time: 14 with
+# creep on, 80-125 s each, and 2 creep-off comparison runs; about 15 min with jobs=2 on a fresh clone).
 # fig5: the surging run with the least anchoring; fig6: the quiescent run with the most anchoring below 1;
 # fig7: Ekin(t) of every run, classified; fig3b: fragment sizes of the surging runs with the power-law fit.
 # SLOPE_FIDELITY=paper runs the same table at the paper's a = 1 m into runs/slope_paper (about 15x the cost).
-# The batch may end non-zero when a creep_* run is stopped by the stability guard (expected, see the table).
+# A run stopped by the stability guard makes the batch end non-zero; the figures are still made (failed runs
+# show as dashed lines in Fig. 7).
 SLOPE_FIDELITY ?= default
 SLOPE_DIR_default := $(RUNS)/slope
 SLOPE_DIR_paper := $(RUNS)/slope_paper

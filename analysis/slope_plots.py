@@ -254,14 +254,13 @@ def main(argv):
            "critical_comparison": critical_bracket(other) if other else None}
     surging = [r for r in main_runs if r["cls"] == "surging"]
     quiet = [r for r in main_runs if r["cls"] == "quiescent"]
-    done = main_runs
-    if "fig5" in which and (surging or done):
-        r = min(surging or done, key=lambda r: (r["f"], r["seed"]))
+    if "fig5" in which and (surging or main_runs):
+        r = min(surging or main_runs, key=lambda r: (r["f"], r["seed"]))
         plot_snapshots(r, os.path.join(figdir, "fig5_surge.png"),
                        f"Fig. 5: {r['name']} ({r['cls']}), anchored fraction of the lower base {r['f']:g}")
         out["fig5_run"] = r["name"]
-    if "fig6" in which and (quiet or done):
-        pool = [r for r in quiet if r["f"] < 1] or quiet or done
+    if "fig6" in which and (quiet or main_runs):
+        pool = [r for r in quiet if r["f"] < 1] or quiet or main_runs
         r = max(pool, key=lambda r: (r["f"], -r["seed"]))
         plot_snapshots(r, os.path.join(figdir, "fig6_quiescent.png"),
                        f"Fig. 6: {r['name']} ({r['cls']}), anchored fraction of the lower base {r['f']:g}")

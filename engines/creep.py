@@ -27,7 +27,7 @@ This gives strain rates eps_dot ~ lambda sigma / E ~ A sigma^3 (Glen's law) up t
 lattice constant c = A_measured / A_raw, measured by the glen_creep sweep and
 stored in data/calibration.json; ``creep_mode=calibrated`` uses A_raw = A / c so
 that a run gets the A it asks for, ``raw`` uses A_raw = A.  Fracture (a bond at
-its fracture strain) stays YADE's own, per step.
+its strength) is detected by this engine's pass by default, see below.
 
 Fracture of crept bonds (``creep_fracture``).  A relax-mode bond that has crept in
 compression rests at an overlap ``unp`` that grows with the strain.  YADE 2023.02a erases a
@@ -226,10 +226,8 @@ class Creep:
         for k in touched:
             b = bonds[k]
             b.phys.unp = new[k]
-            if check:
-                key = (b.id1, b.id2)
-                if key in self._unp:
-                    self._unp[key] = float(new[k])
+            if check:       # every bond passed to relax is intact and has its entry from step()
+                self._unp[(b.id1, b.id2)] = float(new[k])
         for k in hitset:
             b = bonds[k]
             b.phys.shearForce = (0.0, 0.0, 0.0)
@@ -315,9 +313,8 @@ class Creep:
 def make_ductile(O, n):
     """Switch YADE's fragility off for the ice: its material (bonds made later: refreezing)
     and every bond between the first n bodies; unpMax = 0 erases a broken pair once apart."""
-    from .ice import ICE_LABEL
     for m in O.materials:
-        if getattr(m, "label", "") == ICE_LABEL:
+        if getattr(m, "label", "") == ice.ICE_LABEL:
             m.fragile = False
     for i in O.interactions:
         if i.isReal and i.id1 < n and i.id2 < n:

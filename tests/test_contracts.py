@@ -152,7 +152,7 @@ def test_time_step_does_not_depend_on_the_callers_threads(tmp_path):
     import subprocess
     from conftest import PY, ROOT
     dts = []
-    for k, omp in enumerate(("1", "2")):
+    for omp in ("1", "2"):
         out = tmp_path / f"omp{omp}"
         env = dict(os.environ, CI="1", OMP_NUM_THREADS=omp)
         p = subprocess.run([PY, os.path.join(ROOT, "yade_scripts", "block.py"), f"out={out}", "Lx=6", "Lz=4",
