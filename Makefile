@@ -41,7 +41,7 @@ test-slow: setup
 	$(PY) -m pytest -q -m slow
 
 # ---------------------------------------------------------------- figures
-figures: verification glen creep-k fig4 fig5 fig6 fig7 fig3b
+figures: verification glen creep-k fig2 fig3a fig4 fig5 fig6 fig7 fig3b
 
 verification: $(FIG)/verification_elastic_brittle.png
 
@@ -82,7 +82,7 @@ $(FIG)/creep_K_study.png: $(RUNS)/creep_k/.done analysis/creep_k_plot.py
 # ---------------------------------------------------------------- Figs. 2 and 3A: calving (issue 4)
 # make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py defaults,
 # 30 m block in 20 m of water, 40 s), then the snapshots (first seed) and the fragment spectra with
-# the Eq. 2 fits (table runs/calving/fits.md).  About 10 min on 2 cores.
+# the Eq. 2 fits (table runs/calving/fits.md).  Measured: 100 s per run, 3.5 min for the three on 2 cores.
 CALVING_RUNS := $(RUNS)/calving/seed1 $(RUNS)/calving/seed2 $(RUNS)/calving/seed3
 .PHONY: fig2 fig3a
 fig2: $(FIG)/fig2_calving.png

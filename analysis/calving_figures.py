@@ -122,6 +122,7 @@ def plot_fig3a(runs, path, table_path=None):
     fig, ax = plt.subplots(figsize=(6, 4.6))
     markers = "osD^v"
     dim = None
+    ys = []
     for k, run in enumerate(runs):
         man, par = run_parameters(run)
         summ = json.load(open(os.path.join(run, "summary.json")))
@@ -131,6 +132,7 @@ def plot_fig3a(runs, path, table_path=None):
         for label, (t, sizes) in sp.items():
             b = fragments.log_binned_distribution(sizes, bins_per_decade=4)
             m = b.n > 0
+            ys.extend(b.n[m].tolist())
             ax.loglog(b.centres[m], b.n[m], markers[k % 5], mfc="none" if label == "early" else None,
                       color="tab:orange" if label == "early" else "tab:blue", ms=5,
                       label=f"seed {par['seed']} {label} (t = {t:.0f} s)")
@@ -148,10 +150,14 @@ def plot_fig3a(runs, path, table_path=None):
             pooled_fits[stage] = str(e)
     line_stage = next((st for st in ("late", "early") if not isinstance(pooled_fits[st], str)), None)
     if line_stage is not None:
-        fp = pooled_fits[line_stage][0]
+        fp, ff = pooled_fits[line_stage]
         s = np.logspace(0, np.log10(max(pooled[line_stage])), 100)
         ax.loglog(s, eq2_pmf(s, tau, fp.s0), "k-",
                   label=f"Eq. 2, exponent {tau:.2f}, s0 = {fp.s0:.0f} ({line_stage}, all seeds)")
+        ax.loglog(s, eq2_pmf(s, ff.tau, ff.s0), "k--",
+                  label=f"free fit, exponent {ff.tau:.2f} ± {ff.tau_err:.2f} ({line_stage}, all seeds)")
+    if ys:      # the axis shows the data; a steep fit line leaves it below the lowest point
+        ax.set_ylim(min(ys) / 30.0, max(ys) * 3.0)
     ax.set_xlabel("fragment size s (particles)")
     ax.set_ylabel("n(s) (probability per unit size)")
     ax.legend(fontsize=7)

@@ -220,10 +220,14 @@ def verifications():
     v.append(Verification(
         "fragments", "Fragment-size exponent (calving block, Eq. 2 fit early in the event)", "calving",
         "tau = (2D-1)/D = 1.5 in 2D (crack branching and merging)",
-        ["t_end=6", "early_time=5"], rel("spectra.early.free.tau", ref_key="theory_exponent",
+        ["t_end=3", "early_time=2"], rel("spectra.early.free.tau", ref_key="theory_exponent",
                                         sigma_key="spectra.early.free.tau_err"),
-        [dt_knob((0.3, 0.6)), a_knob([1.0, 2.0])], optional=True,
-        note="Needs the calving block to fracture so that the early fragment spectrum can be fitted."))
+        [dt_knob((0.1, 0.3, 0.6, 0.9)), a_knob([1.0, 2.0]),
+         Knob("water period K (steps)", [1, 10, 30], lambda k: [f"water_period={k}"], 10, [10, 30]),
+         threads_knob()], optional=True,
+        note="The free exponent of the early (2 s) spectrum of calving.py's defaults against the "
+             "crack-branching-merging 1.5. The error is the model's, not the knobs': the calving block's "
+             "debris is mostly single particles and the free exponent is 3-4 (report/calving_regimes.md)."))
     return v
 
 

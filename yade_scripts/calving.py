@@ -9,21 +9,26 @@ gives the calving duration and the fragment-size fits of the paper's Eq. 2 early
 in the event and at the end.
 
 Choices the paper does not state (each a parameter): ice 1000 kg/m^3 as in the
-paper and sea water 1028 kg/m^3 (the paper gives none); eps_c = 1e-4, the low end
-of the paper's (1-5)e-4; a cryostatic initial stress (prestress=cryostatic: ice
-that has crept to a terminus carries -rho g depth, buoyancy taken off under
-water; a stress-free lattice loaded by gravity at t = 0 is the other choice,
-prestress=none); a 1 % bond porosity so seeds differ; collision damping from the
-paper's C' as YADE local damping acting on the net force including gravity
-(damp_gravity=1: with gravity excluded, local damping would hold a floating body
-anywhere within +-D of its weight); mud springs 1e8 N/m normal, 1e7 N/m
-tangential per contact with friction 1.0.
+paper and sea water 1028 kg/m^3 (the paper gives none); eps_c = 5e-5, half the
+low end of the paper's (1-5)e-4, with a bond shear strength of 0.35 times the
+tensile one: the weakest change from the paper's values under which this
+lattice calves at all (measured, report/calving_regimes.md: at the paper's C'
+the block stands intact from eps_c = 6e-5 up, and from 1e-4 up at every damping
+and shear strength that does not grind it to single particles); a cryostatic
+initial stress (prestress=cryostatic: ice that has crept to a terminus carries
+-rho g depth, buoyancy taken off under water; a stress-free lattice loaded by
+gravity at t = 0 is the other choice, prestress=none); a 1 % bond porosity so
+seeds differ; collision damping from the paper's C' as YADE local damping
+acting on the net force including gravity (damp_gravity=1: with gravity
+excluded, local damping would hold a floating body anywhere within +-D of its
+weight); mud springs 1e8 N/m normal, 1e7 N/m tangential per contact with
+friction 1.0.
 
-Status (measured, README "Known limits"): with these defaults the block does not
-calve.  The lattice is bistable: damping and bond shear strength either arrest
-the first cracks (a few pieces that stay grounded) or let the failure run away
-until every bond is broken (a granular collapse, no fragments at rest).  Figs. 2
-and 3A are not reproduced yet (issue 4).
+What it does (measured, three seeds, README "Known limits"): cracks open along
+the lattice's 60-degree planes from the first step, both flanks collapse into
+the water within 2-3 s and spread as debris, and a triangular core of about half
+the block stays grounded.  The debris is mostly single particles: the free
+Eq. 2 exponent is 3.4-3.9 (+-0.2), not the paper's 1.5.
 """
 import os
 import sys
@@ -36,8 +41,9 @@ from engines import params, scene  # noqa: E402
 
 TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + scene.WATER + ["early_time"],
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
-                      damp_gravity=True, rho=1000.0, eps_c=1e-4, prestress="cryostatic", water_level=20.0,
-                      snapshots=[0.0, 2.0, 5.0, 10.0, 20.0])
+                      damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
+                      prestress="cryostatic", water_level=20.0,
+                      snapshots=[0.0, 1.0, 2.0, 5.0, 10.0, 20.0], early_time=2.0)
 
 
 def compose(sim):
