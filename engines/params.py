@@ -291,8 +291,8 @@ P("drag_cd", float, 1.0, "-", "drag coefficient: F = -1/2 rho_w C_d a^2 f |v| v"
 P("air_drag", bool, False, "-", "also drag in air (rho 1.2 kg/m^3) above the water", "choice")
 P("water_period", int, 10, "steps", "steps between buoyancy/drag updates", "choice (water study)",
   lo=1, hi=10000)
-P("early_time", float, 5.0, "s", "calving: time of the early fragment-size distribution (nearest snapshot)",
-  "choice (paper Fig. 3A: early in the event)", lo=0)
+P("early_time", float, 2.0, "s", "calving: time of the early fragment-size distribution (nearest snapshot)",
+  "choice (paper Fig. 3A: early in the event; the default block's flanks collapse within 2-3 s)", lo=0)
 P("out_years", list, [0.0, 3.0, 5.0, 7.0], "yr", "spreading: physical times of the outline snapshots",
   "paper Fig. 4", lo=0)
 # --- slope and surge (issue 5) ---------------------------------------------------

@@ -43,7 +43,7 @@ TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + scene.WA
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
                       damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
                       prestress="cryostatic", water_level=20.0,
-                      snapshots=[0.0, 1.0, 2.0, 5.0, 10.0, 20.0], early_time=2.0)
+                      snapshots=[0.0, 1.0, 2.0, 5.0, 10.0, 20.0])
 
 
 def compose(sim):
