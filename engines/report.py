@@ -211,7 +211,11 @@ def verifications():
         "spreading", "Continuum spreading (Fig. 4 block, base-width growth at 3 yr against full-Stokes FEM)",
         "spreading", "the full-Stokes Glen n = 3 outline (analysis/stokes_spreading.py) of the same effective block",
         ["t_end=950", "out_years=[0,3]"], spreading_error,
-        [dt_knob((0.3, 0.6)), a_knob([2.0, 3.0], base=3.0)], optional=True,
+        [dt_knob((0.3, 0.6)), a_knob([2.0, 3.0], base=3.0),
+         Knob("melt period K (steps)", [5, 15, 45], lambda k: [f"melt_period={k}"], 15, [15, 45]),
+         Knob("A_sim (Pa^-3 s^-1)", [1.2e-19, 2.4e-19, 4.8e-19],
+              lambda A: [f"A={A:g}", f"t_end={950.0 * 2.4e-19 / A:.6g}"], 2.4e-19, [2.4e-19, 4.8e-19]),
+         threads_knob()], optional=True,
         requires="analysis/spreading_compare.py",
         note="Error: (W(3 yr) - W(0)) of the particle block's base against the FEM's, relative "
              "(analysis/spreading_compare.py; the FEM runs once per effective block size and is cached "
