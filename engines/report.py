@@ -137,6 +137,15 @@ def spreading_error(s, m):
     return gp / gf - 1.0, None
 
 
+# spreading.py's default A_sim, and the run length that reaches 3 physical years at it
+SPREAD_A, SPREAD_T_END = 2.4e-19, 950.0
+
+
+def spreading_t_end(A=SPREAD_A):
+    """t_end word that keeps the spreading run at 3 physical years when A_sim changes (t_phys ~ t A)."""
+    return f"t_end={SPREAD_T_END * SPREAD_A / A:.6g}"
+
+
 def glen_error(s, m):
     """Relative error of the measured rate factor against the requested A, and its 1-sigma."""
     return float(s["A_measured"]) / float(s["A_requested"]) - 1.0, float(s["A_measured_err"]) / float(s["A_requested"])
@@ -210,11 +219,11 @@ def verifications():
     v.append(Verification(
         "spreading", "Continuum spreading (Fig. 4 block, base-width growth at 3 yr against full-Stokes FEM)",
         "spreading", "the full-Stokes Glen n = 3 outline (analysis/stokes_spreading.py) of the same effective block",
-        ["t_end=950", "out_years=[0,3]"], spreading_error,
+        [spreading_t_end(), "out_years=[0,3]"], spreading_error,
         [dt_knob((0.3, 0.6)), a_knob([2.0, 3.0], base=3.0),
          Knob("melt period K (steps)", [5, 15, 45], lambda k: [f"melt_period={k}"], 15, [15, 45]),
-         Knob("A_sim (Pa^-3 s^-1)", [1.2e-19, 2.4e-19, 4.8e-19],
-              lambda A: [f"A={A:g}", f"t_end={950.0 * 2.4e-19 / A:.6g}"], 2.4e-19, [2.4e-19, 4.8e-19]),
+         Knob("A_sim (Pa^-3 s^-1)", [SPREAD_A / 2, SPREAD_A, SPREAD_A * 2],
+              lambda A: [f"A={A:g}", spreading_t_end(A)], SPREAD_A, [SPREAD_A, SPREAD_A * 2]),
          threads_knob()], optional=True,
         requires="analysis/spreading_compare.py",
         note="Error: (W(3 yr) - W(0)) of the particle block's base against the FEM's, relative "

@@ -45,6 +45,6 @@ def test_crept_slope_keeps_its_bonds(scene_runner):
     r = scene_runner("slope", "anchor_fraction=1.0", "t_end=3", "record_every=0.5")
     assert r.rc == 0, r.stderr
     ts = pd.read_csv(r.out + "/timeseries.csv")
-    assert ts["bonds"].iloc[-1] > 0.8 * ts["bonds"].iloc[0]
+    assert ts["bonds"].iloc[-1] > 0.9 * ts["bonds"].iloc[0]
     assert ts["fractured"].iloc[-1] > 0           # the pass does break bonds
     assert r.manifest["status"] == "complete"

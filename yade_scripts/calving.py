@@ -28,7 +28,8 @@ What it does (measured, three seeds, README "Known limits"): cracks open along
 the lattice's 60-degree planes from the first step, both flanks collapse into
 the water within 2-3 s and spread as debris, and a triangular core of about half
 the block stays grounded.  The debris is mostly single particles: the free
-Eq. 2 exponent is 3.4-3.9 (+-0.2), not the paper's 1.5.
+Eq. 2 exponent is 2.7-3.3 (+-0.2) at 2 s and 4.6-5.3 (+-0.3) at 40 s, not the
+paper's 1.5.
 """
 import os
 import sys
