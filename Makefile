@@ -45,13 +45,13 @@ figures: verification glen creep-k fig2 fig3a fig4 fig5 fig6 fig7 fig3b
 
 verification: $(FIG)/verification_elastic_brittle.png
 
-$(RUNS)/verify/pull/summary.json: setup engines/*.py yade_scripts/tension.py
+$(RUNS)/verify/pull/summary.json: engines/*.py yade_scripts/tension.py | setup
 	CI=1 $(PY) yade_scripts/tension.py out=$(RUNS)/verify/pull load=pull t_end=1.5 strain_rate=1e-3 local_damping=0.2 record_every=0.002
-$(RUNS)/verify/static/summary.json: setup engines/*.py yade_scripts/tension.py
+$(RUNS)/verify/static/summary.json: engines/*.py yade_scripts/tension.py | setup
 	CI=1 $(PY) yade_scripts/tension.py out=$(RUNS)/verify/static snapshots=[0]
-$(RUNS)/verify/cantilever/summary.json: setup engines/*.py yade_scripts/cantilever.py
+$(RUNS)/verify/cantilever/summary.json: engines/*.py yade_scripts/cantilever.py | setup
 	CI=1 $(PY) yade_scripts/cantilever.py out=$(RUNS)/verify/cantilever snapshots=[0]
-$(RUNS)/verify/vibration/summary.json: setup engines/*.py yade_scripts/vibration.py
+$(RUNS)/verify/vibration/summary.json: engines/*.py yade_scripts/vibration.py | setup
 	CI=1 $(PY) yade_scripts/vibration.py out=$(RUNS)/verify/vibration dt=2.4e-4 t_end=2.4 record_every=0.0005
 
 $(FIG)/verification_elastic_brittle.png: analysis/plot_verification.py $(RUNS)/verify/pull/summary.json \
@@ -61,7 +61,7 @@ $(FIG)/verification_elastic_brittle.png: analysis/plot_verification.py $(RUNS)/v
 # Glen's law: yade-batch table run through python3 (engines/batch.py), then the fit
 GLEN_RUNS = $(shell sed -n "s/^\(glen[23]d_[^ ]*\) .*/runs\/glen\/\1/p" data/glen_creep.table)
 glen: $(FIG)/glen_law.png
-$(RUNS)/glen/.done: setup engines/*.py yade_scripts/glen_creep.py data/glen_creep.table data/calibration.json
+$(RUNS)/glen/.done: engines/*.py yade_scripts/glen_creep.py data/glen_creep.table data/calibration.json | setup
 	$(PY) -m engines.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2
 	touch $@
 $(FIG)/glen_law.png: $(RUNS)/glen/.done analysis/glen_fit.py
@@ -73,7 +73,7 @@ calibrate-creep: setup
 
 CREEPK_RUNS = $(shell sed -n "s/^\(k[0-9]*\) .*/runs\/creep_k\/\1/p" data/creep_k.table)
 creep-k: $(FIG)/creep_K_study.png
-$(RUNS)/creep_k/.done: setup engines/*.py yade_scripts/glen_creep.py data/creep_k.table data/calibration.json
+$(RUNS)/creep_k/.done: engines/*.py yade_scripts/glen_creep.py data/creep_k.table data/calibration.json | setup
 	$(PY) -m engines.batch data/creep_k.table yade_scripts/glen_creep.py jobs=1
 	touch $@
 $(FIG)/creep_K_study.png: $(RUNS)/creep_k/.done analysis/creep_k_plot.py
@@ -87,7 +87,7 @@ CALVING_RUNS := $(RUNS)/calving/seed1 $(RUNS)/calving/seed2 $(RUNS)/calving/seed
 .PHONY: fig2 fig3a
 fig2: $(FIG)/fig2_calving.png
 fig3a: $(FIG)/fig3a_fragments.png
-$(RUNS)/calving/.done: setup engines/*.py yade_scripts/calving.py data/calving.table
+$(RUNS)/calving/.done: engines/*.py yade_scripts/calving.py data/calving.table | setup
 	$(PY) -m engines.batch data/calving.table yade_scripts/calving.py jobs=2
 	touch $@
 $(FIG)/fig2_calving.png: $(RUNS)/calving/.done analysis/calving_figures.py
@@ -105,7 +105,7 @@ $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done analysis/calving_figures.py an
 FIG4_RUN := $(RUNS)/fig4/particles
 .PHONY: fig4
 fig4: $(FIG)/fig4_spreading.png
-$(FIG4_RUN)/manifest.json: setup engines/*.py yade_scripts/spreading.py data/calibration.json
+$(FIG4_RUN)/manifest.json: engines/*.py yade_scripts/spreading.py data/calibration.json | setup
 	$(PY) yade_scripts/spreading.py out=$(FIG4_RUN) || test $$? -eq 3
 $(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json analysis/spreading_compare.py analysis/stokes_spreading.py
 	$(PY) analysis/spreading_compare.py run=$(FIG4_RUN) out=$(RUNS)/fig4 fig=$@
@@ -155,7 +155,7 @@ SLOPE_DIR := $(SLOPE_DIR_$(SLOPE_FIDELITY))
 SLOPE_PLOT = $(PY) analysis/slope_plots.py $(SLOPE_DIR) figdir=$(FIG)
 .PHONY: fig5 fig6 fig7 fig3b slope-sweep
 slope-sweep: $(SLOPE_DIR)/.done
-$(SLOPE_DIR)/.done: setup engines/*.py yade_scripts/slope.py data/slope_anchors.table data/calibration.json
+$(SLOPE_DIR)/.done: engines/*.py yade_scripts/slope.py data/slope_anchors.table data/calibration.json | setup
 	-$(PY) -m engines.batch data/slope_anchors.table yade_scripts/slope.py jobs=2 $(SLOPE_ARGS_$(SLOPE_FIDELITY))
 	touch $@
 fig5: $(FIG)/fig5_surge.png
