@@ -122,7 +122,9 @@ class Setup:
         block (nothing may sink more than a tenth of the block size or two
         particle diameters into it); only a block with neither floor nor water
         may fall freely, by 1/2 g t_end^2.  (A free-fall allowance on a floored
-        block would make the bound of a long run meaningless.)"""
+        block would make the bound of a long run meaningless.)  A bed
+        (``bed_length``, slope scene) extends the box downslope to its end plus
+        one block size, so that debris may run out over all of it."""
         v = self.vals
         pos = self.packing.pos
         lo, hi = pos.min(0), pos.max(0)
@@ -130,7 +132,10 @@ class Setup:
         free = v["floor"] == "none" and not has_water(v)
         fall = 0.5 * v["g"] * v["t_end"] ** 2 if free else 0.0
         m = 5.0 * L
+        x0 = float(lo[0])
         lo, hi = lo - m, hi + m
+        if "bed_length" in v:
+            hi[0] = max(hi[0], x0 + v["bed_length"] + L)
         if v["floor"] != "none":
             lo[2] = pos[:, 2].min() - 0.5 * self.packing.a - max(2.0 * self.packing.a, 0.1 * L)
         else:

@@ -145,6 +145,18 @@ def test_domain_has_no_free_fall_allowance_on_a_floor():
     assert lo[2] < -0.5 * 9.81 * 10 ** 2
 
 
+def test_domain_reaches_the_end_of_a_slope_bed():
+    """Slope debris runs out over the bed: a 3 km bed keeps it inside the domain (with only
+    the block's 5 sizes, 30 s runs were stopped as unstable at 26.8 s)."""
+    from engines import scene
+    table = P.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["bed_length"])
+    for bed, reach in ((3000.0, 3000.0), (100.0, 5 * 20.0)):
+        vals, _ = P.parse(table, ["Lx=20", "Lz=10", "a=2", f"bed_length={bed}"])
+        setup = scene.Setup(vals)
+        lo, hi, _ = setup.domain()
+        assert hi[0] >= setup.packing.pos[:, 0].min() + reach
+
+
 def test_time_step_does_not_depend_on_the_callers_threads(tmp_path):
     """The stable dt comes from an eigensolver whose last bits depended on how many threads
     OpenBLAS used (OMP_NUM_THREADS at numpy's import): one ulp of dt sent a creeping slope to
