@@ -140,11 +140,11 @@ report: setup
 
 # ---------------------------------------------------------------- slope and surge (issue 5)
 # Paper Figs. 5, 6, 7 and 3B from one sweep of the anchored fraction of the lower base
-# (data/slope_anchors.table: 16 runs of yade_scripts/slope.py, a = 2.5 m, t_end = 15 s, two at a time: 14 with
-# creep on, 80-125 s each, and 2 creep-off comparison runs; about 15 min with jobs=2 on a fresh clone).
+# (data/slope_anchors.table: 18 runs of yade_scripts/slope.py, a = 2.5 m, t_end = 15 s, two at a time: 16 with
+# creep on, 55-65 s each alone, and 2 creep-off comparison runs; 16 min with jobs=2 and a third run beside).
 # fig5: the surging run with the least anchoring; fig6: the quiescent run with the most anchoring below 1;
 # fig7: Ekin(t) of every run, classified; fig3b: fragment sizes of the surging runs with the power-law fit.
-# SLOPE_FIDELITY=paper runs the same table at the paper's a = 1 m into runs/slope_paper (about 15x the cost).
+# SLOPE_FIDELITY=paper runs the same table at the paper's a = 1 m into runs/slope_paper (about 40x the cost).
 # A run stopped by the stability guard makes the batch end non-zero; the figures are still made (failed runs
 # show as dashed lines in Fig. 7).
 SLOPE_FIDELITY ?= default

@@ -21,8 +21,8 @@ def com_acceleration(out, until=None):
 
 def test_frictionless_block_accelerates_at_g_sin_theta(scene_runner):
     """Without local damping (Cundall's local damping removes D |F| against the velocity
-    from every particle's internal forces, which is not momentum-conserving: -1.9 % with
-    the default D = 0.069 on this block) the centre of mass accelerates at g sin(theta)."""
+    from every particle's internal forces, which is not momentum-conserving: -3.2 % with
+    the scene's D = 0.1 on this block) the centre of mass accelerates at g sin(theta)."""
     r = scene_runner("slope", *SMALL, "anchor_top=0", "local_damping=0", "t_end=0.6")
     assert r.rc == 0, r.stderr
     s = r.summary

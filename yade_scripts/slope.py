@@ -9,6 +9,16 @@ The upper vertical edge carries the overburden of an upstream slab of the same
 thickness, rho g cos(tilt) depth (permanent forces).  Creep on, A = 5e-19 (about
 1e5 x real ice): physical time = simulated time x A / A_phys.
 
+Damping: YADE local damping D = 0.1 at every resolution (``local_damping``), not the
+C' mapping the other scenes use.  Mapping the paper's C' = 1e5 N s/m by a collision's
+restitution gives a D that falls with the particle size (0.27 at a = 1 m, 0.044 at
+2.5 m), and the slope's classes follow D, not C': measured at a = 2.5 m, seed 1,
+with only the top 50 m anchored (f = 0) and fully anchored (f = 1), the paper's Figs.
+5 and 6 (f = 0 surges, f = 1 stays quiescent) hold for D = 0.07 and 0.1; at 0.044 the
+anchored block switches to a surge, from 0.15 the free one no longer surges from the
+start, and at 0.27 neither moves.  0.1 is the middle of that window (a calibration
+against the paper's result, README "Slope and surge").
+
 summary.json: centre-of-mass velocity (simulated m/s and physical m/day), the
 run's class from its kinetic-energy trace (surging / quiescent / switched, switch
 time; analysis/slope_classify.py, on the mass fraction moving faster than
@@ -32,7 +42,8 @@ SLOPE = ["bed_length", "anchor_top", "anchor_fraction", "anchor_count", "anchors
          "overburden", "surge_speed"]
 TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["creep"] + scene.CREEP + SLOPE,
                       Lx=200.0, Lz=50.0, a=2.5, t_end=15.0, tilt=0.3141592653589793, floor="rigid",
-                      floor_friction=0.0, creep=True, A=5e-19, record_every=0.1, porosity=0.01)
+                      floor_friction=0.0, creep=True, A=5e-19, record_every=0.1, porosity=0.01,
+                      local_damping=0.1)
 SECONDS_PER_DAY = 86400.0
 
 
