@@ -147,7 +147,7 @@ def plot_ke(runs, path):
     for r in runs:
         ts = pd.read_csv(os.path.join(r["dir"], "timeseries.csv"))
         c = cmap(fr.index(r["f"]) / max(1, len(fr) - 1))
-        lab = f"f={r['f']:g} s{r['seed']}{' creep' if r['creep'] else ''} ({r['cls']})"
+        lab = f"f={r['f']:g} s{r['seed']}{'' if r['creep'] else ' no creep'} ({r['cls']})"
         if r["cls"] == "failed":
             ax.plot(ts["t"], ts["Ekin"], "--", color="0.3", lw=1, label=lab + ": stopped unstable")
         elif r["cls"] == "switched":
