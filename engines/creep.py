@@ -16,8 +16,9 @@ Every K steps (a YADE ``PyRunner``), over the time Dt since the last pass:
   incompressible) and the bond never separates.  ``relax_volume=area`` (2D) keeps each
   particle's bonded-triangle rest area instead of the linear trace (finite strain, see
   keep_area).  ``melt_mode=break``: the bond is broken as in a failure (the paper's
-  literal rule); it can refreeze only while the pair still touches, because
-  YADE 2023.02a cannot create a bond between separated spheres.
+  literal rule); it can refreeze only while the pair still touches (refreezing
+  is for touching pairs; YADE's createInteraction could bond separated spheres,
+  with the cohesive fields set by hand, but no melt mode uses it).
 * every touching pair without a bond refreezes with probability
   1 - exp(-lambda_f Dt): it becomes a bond again on the next step
   (``initCohesion``), keeping its current contact force and shear force, with the
