@@ -60,6 +60,21 @@ def test_outputs_written_from_synthetic_rows(tmp_path):
     assert "offers none" in md                   # the mass/density scaling statement
 
 
+def test_header_names_each_entrys_revision_after_a_partial_rerun(tmp_path):
+    """only=NAME reruns one entry; the header must not stamp the others with its revision."""
+    a = R.Verification("alpha", "alpha check", "tension", "a number", ["base=1"], None, [])
+    b = R.Verification("beta", "beta check", "tension", "a number", ["base=1"], None, [])
+    same = {"alpha": {"rev": "r1", "jobs": 2}, "beta": {"rev": "r1", "jobs": 2}}
+    R.write_markdown(tmp_path / "one.md", [(a, SYN, ""), (b, SYN, "")], 1.0, False, 1, rev="r9", measured=same)
+    md = (tmp_path / "one.md").read_text()
+    assert "2 runs at a time" in md and "Code: git r1." in md and "r9" not in md
+    mixed = {"alpha": {"rev": "r1", "jobs": 2}, "beta": {"rev": "r2", "jobs": 1}}
+    R.write_markdown(tmp_path / "two.md", [(a, SYN, ""), (b, SYN, "")], 1.0, False, 1, rev="r2", measured=mixed)
+    md = (tmp_path / "two.md").read_text()
+    assert "alpha: git r1, 2 runs at a time; beta: git r2, 1 run at a time" in md and "Code: git" not in md
+    assert R.provenance({}, ["alpha"], "r0", 1) == {("r0", 1): ["alpha"]}   # old metadata: the report's own
+
+
 def test_render_rebuilds_report_from_csv(tmp_path):
     R.write_csv(tmp_path / "report_modulus.csv", SYN)
     assert R.read_csv(tmp_path / "report_modulus.csv")[3]["abs_error"] == pytest.approx(0.04)
