@@ -132,11 +132,13 @@ clean:
 # ---------------------------------------------------------------- error against run time (issue 7)
 # make report: every verification's error against wall time, one knob at a time -> report/report.md
 # (24 min measured, one run at a time); make report quick=1: a ~2-3 min smoke run of the same;
-# make report render=1: rebuild report.md and the plots from the last run's CSVs (no runs).
+# make report render=1: rebuild report.md and the plots from the last run's CSVs (no runs);
+# make report only=fragments,spreading: rerun those entries and keep the others (the header says which
+# revision measured which entry).
 .PHONY: report
 report: setup
 	$(PY) -m engines.report out=report $(if $(quick),quick=$(quick)) $(if $(jobs),jobs=$(jobs)) \
-	  $(if $(render),render=$(render))
+	  $(if $(render),render=$(render)) $(if $(only),only=$(only))
 
 # ---------------------------------------------------------------- slope and surge (issue 5)
 # Paper Figs. 5, 6, 7 and 3B from one sweep of the anchored fraction of the lower base
