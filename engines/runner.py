@@ -340,6 +340,10 @@ class Runner:
                     self.progress(start_wall, start_iter, t_end)
         except Unstable as e:
             self.fail(str(e))
+        except Exception as e:          # a bug, not an instability: still never left marked running
+            self.status, self.reason = "failed", f"{type(e).__name__} at t={O.time:.6g} s: {e}"
+            self.write_manifest()
+            raise
         self.checkpoint(engines_state)
         if not self.quiet:
             self.progress(start_wall, start_iter, t_end)

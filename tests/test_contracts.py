@@ -173,3 +173,17 @@ def test_time_step_does_not_depend_on_the_callers_threads(tmp_path):
         with open(out / "manifest.json") as f:
             dts.append(json.load(f)["info"]["dt_limit"])
     assert dts[0] == dts[1]
+
+
+def test_crashed_run_is_marked_failed(tmp_path):
+    """An exception inside the loop (a bug, not an instability) still marks the run failed."""
+    import subprocess
+    from conftest import PY, ROOT
+    out = tmp_path / "crash"
+    p = subprocess.run([PY, os.path.join(ROOT, "tests", "crash_scene.py"), f"out={out}"], capture_output=True,
+                       text=True, timeout=300, env=dict(os.environ, CI="1", OMP_NUM_THREADS="1"), cwd=ROOT)
+    assert p.returncode != 0
+    assert "deliberate failure" in p.stderr
+    m = json.load(open(out / "manifest.json"))
+    assert m["status"] == "failed" and "RuntimeError" in m["reason"], m
+    assert not (out / "summary.json").exists()
