@@ -15,7 +15,8 @@ Every K steps (a YADE ``PyRunner``), over the time Dt since the last pass:
   released, the volumetric one is kept, so the flow is isochoric (ice is
   incompressible) and the bond never separates.  ``relax_volume=area`` (2D) keeps each
   particle's bonded-triangle rest area instead of the linear trace (finite strain, see
-  keep_area).  ``melt_mode=break``: the bond is broken as in a failure (the paper's
+  keep_area); ``relax_flip`` > 0 (2D) re-triangulates the bonds by Delaunay flips as the lattice
+  deforms (neighbour exchange at finite strain, see flip).  ``melt_mode=break``: the bond is broken as in a failure (the paper's
   literal rule); it can refreeze only while the pair still touches (refreezing
   is for touching pairs; YADE's createInteraction could bond separated spheres,
   with the cohesive fields set by hand, but no melt mode uses it).
@@ -60,7 +61,14 @@ from . import ice
 from .material import load_calibration
 
 SECONDS_PER_YEAR = 365.25 * 86400.0
+AREA_STEP_MAX = 2e-4  # with flips: largest rest-length change one melt may make for the area (of order the elastic strain)
 LAMBDA_DT_WARN = 0.2   # melt probability per pass above which the engine warns (see the K study)
+
+
+def heron(la, lb, lc):
+    """Area of a triangle from its side lengths (0 if they violate the triangle inequality)."""
+    s = 0.5 * (la + lb + lc)
+    return math.sqrt(max(s * (s - la) * (s - lb) * (s - lc), 0.0))
 
 
 def creep_calibration(dim):
@@ -74,7 +82,7 @@ class Creep:
     name = "creep"
 
     def __init__(self, sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, melt_mode="relax",
-                 volume="linear", break_stretch=0.0, fracture="pass"):
+                 volume="linear", break_stretch=0.0, fracture="pass", flip=0.0):
         self.O = sim.O
         self.n = sim.setup.packing.n
         mp = sim.setup.micro
@@ -102,10 +110,14 @@ class Creep:
         self.volume = volume            # relax: how the volumetric part is kept (linear | area); see relax()
         self.break_stretch = break_stretch  # relax: a melted bond resting beyond a(1 + this) breaks (0: never)
         self.exchanged = 0
+        self.flip_angle = flip          # relax: Delaunay flip hysteresis [rad] (0: no flips); see flip()
+        self.flipped = 0
+        self._tmpl = None               # (normalAdhesion, shearAdhesion, fragile, unpMax) of an intact bond, for flips
         self.fracture = fracture        # pass: this engine breaks bonds at their strength; law: YADE's fragile bonds
         self.fractured = 0              # bonds this engine broke at their strength
         self._unp = {}                  # (id1, id2) -> unp of every intact bond after the last pass
         self._tri_key, self._tri = None, None
+        self._tri_ref = {}              # area mode with flips: (p, q, r) sorted -> reference area [m^2] (else a0)
         self.a = sim.setup.packing.a
         self.dim = sim.setup.packing.dim
         self.rng = np.random.default_rng([seed, 0x6372656570])
@@ -178,6 +190,8 @@ class Creep:
             elif len(hit):
                 self.relax(bonds, hit, np.asarray(unps), np.asarray(pens))
             self.melted += len(hit)
+        if self.flip_angle > 0 and bonds:
+            self.flip(bonds)
         if self.refreeze_rate > 0 and loose:
             pf = -math.expm1(-self.refreeze_rate * dt)
             hit = np.nonzero(self.rng.random(len(loose)) < pf)[0]
@@ -234,6 +248,105 @@ class Creep:
             b.phys.shearForce = (0.0, 0.0, 0.0)
             b.phys.initCohesion = True
 
+    def flip(self, bonds):
+        """Delaunay edge flips (2D, relax mode): the lattice's neighbour exchange at finite strain.
+
+        A bond AB shared by two bonded triangles ABC and ABD whose angles at C and D sum to more
+        than pi + ``flip_angle`` (D inside the circumcircle of ABC, by a margin: no ping-pong) is
+        replaced by the other diagonal CD of the convex quadrilateral, bonded where it is (rest
+        length = current distance: no force) with an intact bond's strengths.  The
+        quadrilateral's area and its particles are unchanged, so the flip keeps the volume; it
+        only changes which neighbours carry the stress, as a melted bond between particles that
+        have drifted apart and a refrozen one between particles that have come together would.
+        YADE bonds separated spheres through ``createInteraction`` with the cohesive fields set
+        by hand (``initCohesion`` alone leaves a separated pair without adhesion).  AB's spheres
+        are apart (a touching AB is not flipped) and the pair is erased: a broken pair would keep
+        its rest length, push as a contact between separated spheres and refreeze across CD.
+        The triangles' reference areas are shared out (_split_ref), and with flips on one melt
+        moves a rest length by at most AREA_STEP_MAX for the area (keep_area): without these two
+        the Fig. 4 block was stopped as unstable at 3.9 yr and at 4.0-4.8 yr (README)."""
+        from yade import utils
+        O, n = self.O, self.n
+        live = [b for b in bonds if not b.phys.cohesionBroken]
+        if self._tmpl is None:
+            ph = live[0].phys
+            self._tmpl = (ph.normalAdhesion, ph.shearAdhesion, ph.fragile, ph.unpMax)
+        ij = np.array([(b.id1, b.id2) for b in live])
+        tri = self.triangles(ij)
+        if not len(tri):
+            return
+        pos = np.array([tuple(O.bodies[k].state.pos) for k in range(n)])[:, [0, 2]]
+        va, vb, vc = tri[:, 3], tri[:, 4], tri[:, 5]
+        edge = tri[:, :3].ravel()                                   # ab, bc, ca per triangle
+        opp = np.column_stack([vc, va, vb]).ravel()                 # the vertex opposite each edge
+        e1 = np.column_stack([va, vb, vc]).ravel()
+        e2 = np.column_stack([vb, vc, va]).ravel()
+        u, w = pos[e1] - pos[opp], pos[e2] - pos[opp]
+        ang = np.arctan2(np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]), (u * w).sum(1))
+        cnt = np.bincount(edge, minlength=len(live))
+        tot = np.bincount(edge, weights=ang, minlength=len(live))
+        cand = np.nonzero((cnt == 2) & (tot > math.pi + self.flip_angle))[0]
+        if not len(cand):
+            return
+        order = np.argsort(edge, kind="stable")
+        first = np.searchsorted(edge[order], cand)
+        used = set()
+        bonded = set(map(tuple, ij.tolist()))
+        pair = {(min(p, q), max(p, q)): m for m, (p, q) in enumerate(ij.tolist())}
+        L = self.rest_ref - np.array([b.phys.unp for b in live])     # rest lengths
+        for k in cand[np.argsort(-tot[cand], kind="stable")]:
+            s0, s1 = order[first[np.searchsorted(cand, k)]], order[first[np.searchsorted(cand, k)] + 1]
+            t0, t1 = s0 // 3, s1 // 3
+            if t0 in used or t1 in used:
+                continue
+            A, B = int(e1[s0]), int(e2[s0])
+            C, D = int(opp[s0]), int(opp[s1])
+            if (min(C, D), max(C, D)) in bonded or live[k].geom.penetrationDepth >= 0:
+                continue                            # (AB touching: erasing it would drop a contact force)
+            # convex quadrilateral: A and B on opposite sides of CD
+            cd = pos[D] - pos[C]
+            sa = cd[0] * (pos[A] - pos[C])[1] - cd[1] * (pos[A] - pos[C])[0]
+            sb = cd[0] * (pos[B] - pos[C])[1] - cd[1] * (pos[B] - pos[C])[0]
+            if sa * sb >= 0:
+                continue
+            i = O.interactions[C, D] if O.interactions.has(C, D) else None
+            if i is not None and i.isReal and i.geom.penetrationDepth >= 0:
+                i.phys.initCohesion = True          # touching: refreeze as a touching pair does
+            else:
+                if i is None or not i.isReal:
+                    i = utils.createInteraction(C, D)
+                ph = i.phys
+                ph.cohesionBroken = False
+                ph.unp = i.geom.penetrationDepth
+                ph.normalAdhesion, ph.shearAdhesion, ph.fragile, ph.unpMax = self._tmpl
+                ph.shearForce = (0.0, 0.0, 0.0)
+            # AB's spheres are apart: erase the pair (a broken pair keeps its rest length and would
+            # push as a contact between separated spheres, and refreeze across CD)
+            ab = (live[k].id1, live[k].id2)
+            self._split_ref(A, B, C, D, L[k], L[pair[(min(A, C), max(A, C))]], L[pair[(min(A, D), max(A, D))]],
+                            L[pair[(min(B, C), max(B, C))]], L[pair[(min(B, D), max(B, D))]],
+                            float(np.hypot(*cd)))
+            O.interactions.erase(*ab)
+            self._unp.pop(ab, None)
+            used.update((t0, t1))
+            bonded.add((min(C, D), max(C, D)))
+            self.flipped += 1
+
+    def _split_ref(self, A, B, C, D, ab, ac, ad, bc, bd, cd):
+        """A flip replaces triangles ABC and ABD by ACD and BCD (same quadrilateral): their
+        reference areas are shared out in proportion to the new triangles' rest areas, so each
+        particle's rest-area ratio (keep_area) is unchanged by the flip.  Without this, a
+        particle's ratio (its mean triangle area over a0) jumps with the new triangle sizes
+        (measured: 1.8 % at the first flip of the Fig. 4 block), and keep_area turns the jump
+        into rest-length changes that load the neighbours' bonds 15 times their force."""
+        a0 = math.sqrt(3.0) / 4.0 * self.a ** 2
+        ref = self._tri_ref.pop(tuple(sorted((A, B, C))), a0) + self._tri_ref.pop(tuple(sorted((A, B, D))), a0)
+        s1, s2 = heron(ac, ad, cd), heron(bc, bd, cd)
+        w = s1 / (s1 + s2) if s1 + s2 > 0 else 0.5
+        self._tri_ref[tuple(sorted((A, C, D)))] = ref * w
+        self._tri_ref[tuple(sorted((B, C, D)))] = ref * (1.0 - w)
+        self._tri_key = None                     # the reference areas changed: rebuild the cache
+
     def triangles(self, ij):
         """Bonded triangles (T, 6): bond indices of edges ab, bc, ca, then vertices a, b, c; cached."""
         key = (len(ij), hash(ij.tobytes()))
@@ -250,6 +363,10 @@ class Creep:
                     if m > i and m > j:          # each triangle once, from its edge opposite the top vertex
                         tri.append((k, idx[(j, m)], idx[(m, i)], i, j, m))
             self._tri_key, self._tri = key, np.array(tri, dtype=np.int64).reshape(-1, 6)
+            if self._tri_ref:
+                a0 = math.sqrt(3.0) / 4.0 * self.a ** 2
+                self._tri_area0 = np.array([self._tri_ref.get(tuple(sorted(t[3:])), a0) for t in tri]
+                                           if len(tri) else [])
         return self._tri
 
     def keep_area(self, ij, unp_new, hit):
@@ -267,6 +384,17 @@ class Creep:
         if not len(tri):
             return unp_new
         L = self.rest_ref - unp_new
+        ratio = self.area_ratios(tri, L)
+        f = np.ones(len(L))
+        f[hit] = (ratio[ij[hit, 0]] * ratio[ij[hit, 1]]) ** -0.25
+        if self.flip_angle > 0:
+            f[hit] = np.clip(f[hit], 1.0 - AREA_STEP_MAX, 1.0 + AREA_STEP_MAX)
+        return self.rest_ref - L * f
+
+    def area_ratios(self, tri, L):
+        """Each particle's rest-area ratio r_i: the rest areas (Heron, from the rest lengths L) of
+        its bonded triangles over their reference areas (a0 = a^2 sqrt(3)/4 each; flipped
+        triangles carry their own, see _split_ref); 1 for a particle in no triangle."""
         la, lb, lc = L[tri[:, 0]], L[tri[:, 1]], L[tri[:, 2]]
         s = 0.5 * (la + lb + lc)
         area = np.sqrt(np.maximum(s * (s - la) * (s - lb) * (s - lc), 0.0))
@@ -275,16 +403,18 @@ class Creep:
         cnt = np.bincount(verts.ravel(), minlength=n)
         tot = np.bincount(verts.ravel(), weights=np.repeat(area, 3), minlength=n)
         a0 = math.sqrt(3.0) / 4.0 * self.a ** 2
-        ratio = np.where(cnt > 0, tot / np.maximum(cnt, 1) / a0, 1.0)
-        ratio = np.maximum(ratio, 0.25)         # degenerate triangles: bounded correction per pass
-        f = np.ones(len(L))
-        f[hit] = (ratio[ij[hit, 0]] * ratio[ij[hit, 1]]) ** -0.25
-        return self.rest_ref - L * f
+        if self._tri_ref:       # flipped triangles: their own reference areas (see _split_ref)
+            ref = np.bincount(verts.ravel(), weights=np.repeat(self._tri_area0, 3), minlength=n)
+            ratio = np.where(cnt > 0, tot / np.where(cnt > 0, ref, 1.0), 1.0)
+        else:
+            ratio = np.where(cnt > 0, tot / np.maximum(cnt, 1) / a0, 1.0)
+        return np.maximum(ratio, 0.25)          # degenerate triangles: bounded correction per pass
 
     # -- checkpoint state --------------------------------------------------------
     def state(self):
         return {"rng": self.rng.bit_generator.state, "t_last": self.t_last, "melted": self.melted,
-                "exchanged": self.exchanged, "fractured": self.fractured,
+                "exchanged": self.exchanged, "fractured": self.fractured, "flipped": self.flipped,
+                "tri_ref": [[*k, v] for k, v in self._tri_ref.items()],
                 "unp": [[a, b, u] for (a, b), u in self._unp.items()],
                 "refrozen": self.refrozen, "passes": self.passes, "loose": self.loose,
                 "last_max_lam_dt": getattr(self, "last_max_lam_dt", 0.0), "max_lam_dt": self.max_lam_dt}
@@ -295,10 +425,14 @@ class Creep:
         self.loose, self.last_max_lam_dt, self.max_lam_dt = s["loose"], s["last_max_lam_dt"], s["max_lam_dt"]
         self.exchanged = s.get("exchanged", 0)
         self.fractured = s.get("fractured", 0)
+        self.flipped = s.get("flipped", 0)
+        self._tri_ref = {(int(p), int(q), int(r)): float(v) for p, q, r, v in s.get("tri_ref", [])}
+        self._tri_key = None
         self._unp = {(int(a), int(b)): float(u) for a, b, u in s.get("unp", [])}
 
     def measure(self):
         return {"melted": self.melted, "refrozen": self.refrozen, "loose": self.loose, "exchanged": self.exchanged,
+                "flipped": self.flipped,
                 "fractured": self.fractured,
                 "lambda_dt_max": getattr(self, "last_max_lam_dt", 0.0)}
 
@@ -306,6 +440,7 @@ class Creep:
         return {"A_requested": self.A, "A_raw": self.A_raw, "lattice_constant_c": self.c,
                 "bond_volume_m3": self.V, "K": self.K, "refreeze_rate": self.refreeze_rate,
                 "relax_volume": self.volume, "relax_break_stretch": self.break_stretch,
+                "relax_flip": self.flip_angle, "flipped": self.flipped,
                 "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
                 "max_lambda_dt": self.max_lam_dt}
@@ -324,16 +459,18 @@ def make_ductile(O, n):
 
 
 def install(sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, A_phys=2.4e-24, melt_mode="relax",
-            volume="linear", break_stretch=0.0, fracture="pass"):
+            volume="linear", break_stretch=0.0, fracture="pass", flip=0.0):
     """Create the creep engine, add it to the scene and to the runner's outputs."""
     if volume == "area" and sim.setup.packing.dim != 2:
         raise ValueError(("relax_volume", "area is implemented for 2D (dim=2) only"))
+    if flip > 0 and (sim.setup.packing.dim != 2 or melt_mode != "relax"):
+        raise ValueError(("relax_flip", "flips are implemented for 2D (dim=2) relax mode only"))
     if fracture not in ("pass", "law"):
         raise ValueError(("creep_fracture", f"{fracture!r} is not one of pass, law"))
     if fracture == "pass":
         make_ductile(sim.O, sim.setup.packing.n)
     c = sim.add_engine(Creep(sim, A, K, refreeze_rate, melt=melt, mode=mode, seed=seed, melt_mode=melt_mode,
-                             volume=volume, break_stretch=break_stretch, fracture=fracture))
+                             volume=volume, break_stretch=break_stretch, fracture=fracture, flip=flip))
     scale = A / A_phys
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
     sim.runner.info["creep"] = c.report()

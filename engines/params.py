@@ -273,6 +273,10 @@ P("melt_mode", str, "relax", "-", "relax: a melted bond refreezes at once, relea
   choices=("relax", "break"))
 P("relax_break_stretch", float, 0.0, "-", "relax mode: a melted bond that would rest longer than a(1 + this) "
   "breaks instead (neighbour exchange; 0 = never)", "choice (spreading: base bonds reach 1.4 a by 3 yr)", lo=0, hi=5)
+P("relax_flip", float, 0.0, "rad", "relax mode (2D): a bond whose two triangles' opposite angles sum to more "
+  "than pi + this is replaced by the other diagonal of their quadrilateral (Delaunay flip: neighbour exchange "
+  "without losing the bond; 0 = never)", "choice (spreading: tried for Fig. 4's order-1 strain, README)",
+  lo=0, hi=1.0)
 P("relax_volume", str, "linear", "-", "relax mode: the volumetric strain kept by linear trace removal (small "
   "strain) or by each particle's bonded-triangle rest area (area; 2D, finite strain)",
   "choice (spreading: Fig. 4 strains of order 1)", choices=("linear", "area"))

@@ -59,7 +59,7 @@ def add_creep(sim):
         return creep.install(sim, v["A"], v["melt_period"], v["refreeze_rate"], melt=v["melt"],
                              mode=v["creep_mode"], seed=v["seed"], A_phys=v["A_phys"], melt_mode=v["melt_mode"],
                              volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
-                             fracture=v.get("creep_fracture", "pass"))
+                             fracture=v.get("creep_fracture", "pass"), flip=v.get("relax_flip", 0.0))
     except ValueError as e:
         P.fail(P.ParamError(*e.args[0]))
 

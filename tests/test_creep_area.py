@@ -26,7 +26,7 @@ def patch():
 def creep_stub(n):
     c = object.__new__(Creep)
     c.rest_ref, c.a, c.n = A, A, n      # touching lattice: rest reference 2R = a
-    c._tri_key, c._tri = None, None
+    c._tri_key, c._tri, c._tri_ref, c.flip_angle = None, None, {}, 0.0
     return c
 
 

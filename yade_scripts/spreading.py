@@ -18,12 +18,14 @@ Scene-level choices for the large (order-1) strain of 7 years (measured on the a
   accumulated rest offset: with eps_c = 3e-4 (a = 2 m) a cascade broke 95 % of the bonds at 1.6 yr.
 * ``local_damping=0.3``: damps the vibrations the melt events inject (at the derived 0.07 the
   kinetic energy was about 10x higher and the 3-yr base 6.6 % wider).
-* ``relax_break_stretch=0.35``: a melted bond that would rest beyond 1.35 a breaks (neighbour
-  exchange at the stretched base).  Without it the run is stopped as unstable at 3.26 yr (particles
-  left the domain; measured with creep_fracture=pass, as before it).  With it the run completes 7 yr, but from the first
-  exchange (2.9 yr) on it shows kinetic-energy bursts and by 5 yr the block has slumped into a
-  granular pile (README: Fig. 4), as it did at A = 1.2e-19 between 3.6 and 4 yr: the lattice's
-  finite-strain limit, not inertia.
+* ``relax_flip=0.05``: neighbour exchange by Delaunay flips (engines/creep.py, Creep.flip): a
+  bond whose two triangles' opposite angles sum to more than pi + 0.05 rad is replaced by the
+  other diagonal of their quadrilateral, so the lattice re-triangulates as it spreads and keeps
+  its bond count (289).  With flips, one melt changes a rest length by at most 2e-4 for the area
+  (AREA_STEP_MAX); without that bound the flips rang the lattice and the runs were stopped as
+  unstable at 4.0-4.8 yr.  ``relax_break_stretch=0`` (no bond breaks for length): the old
+  exchange (a melted bond beyond 1.35 a breaks) completed 7 yr but lost bonds (289 -> 205)
+  and slumped into a pile by 5 yr (height -22.6 %, area error 68 %; README: Fig. 4).
 * a = 3 m: the 7-year run takes about 8 min on one core.
 """
 import os
@@ -37,10 +39,10 @@ from engines import params, scene  # noqa: E402
 from engines.creep import SECONDS_PER_YEAR  # noqa: E402
 
 TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + scene.CREEP
-                      + ["relax_volume", "relax_break_stretch", "out_years"],
+                      + ["relax_volume", "relax_break_stretch", "relax_flip", "out_years"],
                       Lx=30.0, Lz=30.0, Ly=10.0, floor="frictionless", A=2.4e-19, t_end=2209.0,
                       damp_gravity=True, a=3.0, eps_c=0.05, melt_period=15, refreeze_rate=1.0,
-                      relax_volume="area", relax_break_stretch=0.35, local_damping=0.3)
+                      relax_volume="area", relax_break_stretch=0.0, relax_flip=0.05, local_damping=0.3)
 
 
 def sim_time(v, years):
