@@ -228,8 +228,8 @@ def verifications():
         requires="analysis/spreading_compare.py",
         note="Error: (W(3 yr) - W(0)) of the particle block's base against the FEM's, relative "
              "(analysis/spreading_compare.py; the FEM runs once per effective block size and is cached "
-             "in data/fem_fig4/). 3 physical years is the last comparison time at which the particle block "
-             "follows the FEM (after 3.5 yr it slumps into a pile, README Fig. 4)."))
+             "in data/fem_fig4/). 3 physical years is the last comparison time before the lattice starts to "
+             "re-triangulate (Delaunay flips from 2.9 yr; the block slumps between 5 and 7 yr, README Fig. 4)."))
     v.append(Verification(
         "fragments", "Fragment-size exponent (calving block, Eq. 2 fit early in the event)", "calving",
         "tau = (2D-1)/D = 1.5 in 2D (crack branching and merging)",
