@@ -80,6 +80,7 @@ def creep_calibration(dim):
 
 class Creep:
     name = "creep"
+    flip_angle = 0.0    # no flips unless __init__ (or a test's stub) sets one
 
     def __init__(self, sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, melt_mode="relax",
                  volume="linear", break_stretch=0.0, fracture="pass", flip=0.0):
