@@ -61,7 +61,7 @@ from . import ice
 from .material import load_calibration
 
 SECONDS_PER_YEAR = 365.25 * 86400.0
-AREA_STEP_MAX = 2e-4  # with flips: largest rest-length change one melt may make for the area (of order the elastic strain)
+AREA_STEP_MAX = 5e-5  # with flips: largest rest-length change one melt may make for the area (Fig. 4: 2e-4, 1e-4, 5e-5 measured, README)
 LAMBDA_DT_WARN = 0.2   # melt probability per pass above which the engine warns (see the K study)
 
 

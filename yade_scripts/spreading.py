@@ -21,8 +21,8 @@ Scene-level choices for the large (order-1) strain of 7 years (measured on the a
 * ``relax_flip=0.05``: neighbour exchange by Delaunay flips (engines/creep.py, Creep.flip): a
   bond whose two triangles' opposite angles sum to more than pi + 0.05 rad is replaced by the
   other diagonal of their quadrilateral, so the lattice re-triangulates as it spreads and keeps
-  its bond count (289).  With flips, one melt changes a rest length by at most 2e-4 for the area
-  (AREA_STEP_MAX); without that bound the flips rang the lattice and the runs were stopped as
+  its bond count (289).  With flips, one melt changes a rest length by at most 5e-5 for the area
+  (AREA_STEP_MAX = 5e-5); without that bound the flips rang the lattice and the runs were stopped as
   unstable at 4.0-4.8 yr.  ``relax_break_stretch=0`` (no bond breaks for length): the old
   exchange (a melted bond beyond 1.35 a breaks) completed 7 yr but lost bonds (289 -> 205)
   and slumped into a pile by 5 yr (height -22.6 %, area error 68 %; README: Fig. 4).
