@@ -229,7 +229,7 @@ def verifications():
         note="Error: (W(3 yr) - W(0)) of the particle block's base against the FEM's, relative "
              "(analysis/spreading_compare.py; the FEM runs once per effective block size and is cached "
              "in data/fem_fig4/). 3 physical years is the last comparison time before the lattice starts to "
-             "re-triangulate (Delaunay flips from 2.9 yr; the block slumps between 5 and 7 yr, README Fig. 4)."))
+             "re-triangulate (Delaunay flips; README Fig. 4 compares at 0, 3, 5 and 7 yr)."))
     v.append(Verification(
         "fragments", "Fragment-size exponent (calving block, Eq. 2 fit early in the event)", "calving",
         "tau = (2D-1)/D = 1.5 in 2D (crack branching and merging)",

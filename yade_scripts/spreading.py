@@ -22,8 +22,8 @@ Scene-level choices for the large (order-1) strain of 7 years (measured on the a
   bond whose two triangles' opposite angles sum to more than pi + 0.05 rad is replaced by the
   other diagonal of their quadrilateral, so the lattice re-triangulates as it spreads and keeps
   its bond count (289).  With flips, one melt changes a rest length by at most 5e-5 for the area
-  (AREA_STEP_MAX = 5e-5); without that bound the flips rang the lattice and the runs were stopped as
-  unstable at 4.0-4.8 yr.  ``relax_break_stretch=0`` (no bond breaks for length): the old
+  (AREA_STEP_MAX = 5e-5, calibrated on this benchmark); without a bound the flips rang the lattice
+  and the runs were stopped as unstable at 4.0-4.8 yr, and at 2e-4 the block slumped after 5 yr.  ``relax_break_stretch=0`` (no bond breaks for length): the old
   exchange (a melted bond beyond 1.35 a breaks) completed 7 yr but lost bonds (289 -> 205)
   and slumped into a pile by 5 yr (height -22.6 %, area error 68 %; README: Fig. 4).
 * a = 3 m: the 7-year run takes about 8 min on one core.
