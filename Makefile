@@ -99,7 +99,7 @@ $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done analysis/calving_figures.py an
 # make fig4: the particle spreading run at spreading.py's defaults (a = 3 m, 110 particles, 7 physical
 # years = 2209 s simulated), the FEM outlines (analysis/stokes_spreading.py at its converged default, run
 # once and cached in data/fem_fig4/, ~10 s), the table runs/fig4/fig4_compare.{csv,md} and
-# figures/fig4_spreading.png.  Measured: the particle run reaches 7 yr in 870 s wall with the other core
+# figures/fig4_spreading.png.  Measured: the particle run reaches 7 yr in 882 s wall with the other core
 # busy (504 s before the Delaunay flips; see README).  An unstable run (exit 3) still makes the figure from
 # the snapshots it wrote; an FEM change needs rm data/fem_fig4/*.
 FIG4_RUN := $(RUNS)/fig4/particles
