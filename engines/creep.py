@@ -66,9 +66,10 @@ LAMBDA_DT_WARN = 0.2   # melt probability per pass above which the engine warns 
 
 
 def heron(la, lb, lc):
-    """Area of a triangle from its side lengths (0 if they violate the triangle inequality)."""
+    """Area of triangles from their side lengths (0 where they violate the triangle inequality);
+    scalars or arrays."""
     s = 0.5 * (la + lb + lc)
-    return math.sqrt(max(s * (s - la) * (s - lb) * (s - lc), 0.0))
+    return np.sqrt(np.maximum(s * (s - la) * (s - lb) * (s - lc), 0.0))
 
 
 def creep_calibration(dim):
@@ -296,7 +297,8 @@ class Creep:
         pair = {(min(p, q), max(p, q)): m for m, (p, q) in enumerate(ij.tolist())}
         L = self.rest_ref - np.array([b.phys.unp for b in live])     # rest lengths
         for k in cand[np.argsort(-tot[cand], kind="stable")]:
-            s0, s1 = order[first[np.searchsorted(cand, k)]], order[first[np.searchsorted(cand, k)] + 1]
+            f0 = first[np.searchsorted(cand, k)]
+            s0, s1 = order[f0], order[f0 + 1]
             t0, t1 = s0 // 3, s1 // 3
             if t0 in used or t1 in used:
                 continue
@@ -321,12 +323,12 @@ class Creep:
                 ph.unp = i.geom.penetrationDepth
                 ph.normalAdhesion, ph.shearAdhesion, ph.fragile, ph.unpMax = self._tmpl
                 ph.shearForce = (0.0, 0.0, 0.0)
-            # AB's spheres are apart: erase the pair (a broken pair keeps its rest length and would
-            # push as a contact between separated spheres, and refreeze across CD)
             ab = (live[k].id1, live[k].id2)
             self._split_ref(A, B, C, D, L[k], L[pair[(min(A, C), max(A, C))]], L[pair[(min(A, D), max(A, D))]],
                             L[pair[(min(B, C), max(B, C))]], L[pair[(min(B, D), max(B, D))]],
                             float(np.hypot(*cd)))
+            # AB's spheres are apart: erase the pair (a broken pair keeps its rest length and would
+            # push as a contact between separated spheres, and refreeze across CD)
             O.interactions.erase(*ab)
             self._unp.pop(ab, None)
             used.update((t0, t1))
@@ -335,18 +337,24 @@ class Creep:
 
     def _split_ref(self, A, B, C, D, ab, ac, ad, bc, bd, cd):
         """A flip replaces triangles ABC and ABD by ACD and BCD (same quadrilateral): their
-        reference areas are shared out in proportion to the new triangles' rest areas, so each
-        particle's rest-area ratio (keep_area) is unchanged by the flip.  Without this, a
+        reference areas are shared out in proportion to the new triangles' rest areas, so A's and
+        B's rest-area ratios (keep_area) are unchanged by the flip and C and D take the
+        quadrilateral's (each had only one of the old triangles).  Without this, a
         particle's ratio (its mean triangle area over a0) jumps with the new triangle sizes
         (measured: 1.8 % at the first flip of the Fig. 4 block), and keep_area turns the jump
         into rest-length changes that load the neighbours' bonds 15 times their force."""
-        a0 = math.sqrt(3.0) / 4.0 * self.a ** 2
+        a0 = self.area0
         ref = self._tri_ref.pop(tuple(sorted((A, B, C))), a0) + self._tri_ref.pop(tuple(sorted((A, B, D))), a0)
-        s1, s2 = heron(ac, ad, cd), heron(bc, bd, cd)
+        s1, s2 = float(heron(ac, ad, cd)), float(heron(bc, bd, cd))
         w = s1 / (s1 + s2) if s1 + s2 > 0 else 0.5
         self._tri_ref[tuple(sorted((A, C, D)))] = ref * w
         self._tri_ref[tuple(sorted((B, C, D)))] = ref * (1.0 - w)
         self._tri_key = None                     # the reference areas changed: rebuild the cache
+
+    @property
+    def area0(self):
+        """Rest area of a triangle of the undeformed lattice, a^2 sqrt(3)/4 [m^2]."""
+        return math.sqrt(3.0) / 4.0 * self.a ** 2
 
     def triangles(self, ij):
         """Bonded triangles (T, 6): bond indices of edges ab, bc, ca, then vertices a, b, c; cached."""
@@ -365,7 +373,7 @@ class Creep:
                         tri.append((k, idx[(j, m)], idx[(m, i)], i, j, m))
             self._tri_key, self._tri = key, np.array(tri, dtype=np.int64).reshape(-1, 6)
             if self._tri_ref:
-                a0 = math.sqrt(3.0) / 4.0 * self.a ** 2
+                a0 = self.area0
                 self._tri_area0 = np.array([self._tri_ref.get(tuple(sorted(t[3:])), a0) for t in tri]
                                            if len(tri) else [])
         return self._tri
@@ -396,14 +404,12 @@ class Creep:
         """Each particle's rest-area ratio r_i: the rest areas (Heron, from the rest lengths L) of
         its bonded triangles over their reference areas (a0 = a^2 sqrt(3)/4 each; flipped
         triangles carry their own, see _split_ref); 1 for a particle in no triangle."""
-        la, lb, lc = L[tri[:, 0]], L[tri[:, 1]], L[tri[:, 2]]
-        s = 0.5 * (la + lb + lc)
-        area = np.sqrt(np.maximum(s * (s - la) * (s - lb) * (s - lc), 0.0))
+        area = heron(L[tri[:, 0]], L[tri[:, 1]], L[tri[:, 2]])
         verts = tri[:, 3:]
         n = self.n
         cnt = np.bincount(verts.ravel(), minlength=n)
         tot = np.bincount(verts.ravel(), weights=np.repeat(area, 3), minlength=n)
-        a0 = math.sqrt(3.0) / 4.0 * self.a ** 2
+        a0 = self.area0
         if self._tri_ref:       # flipped triangles: their own reference areas (see _split_ref)
             ref = np.bincount(verts.ravel(), weights=np.repeat(self._tri_area0, 3), minlength=n)
             ratio = np.where(cnt > 0, tot / np.where(cnt > 0, ref, 1.0), 1.0)
