@@ -8,7 +8,7 @@ STAMP   := build/.setup-done
 FIG     := figures
 RUNS    := runs
 
-.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k stability regress regress-update clean help
+.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k stability regress regress-update regress-spread clean help
 
 help:
 	@echo "make figures   every paper scene that exists, default resolution -> figures/"
@@ -21,7 +21,8 @@ help:
 	@echo "make creep-k   strain-rate error against the melt period K -> figures/creep_K_study.png"
 	@echo "make fig4      Fig. 4: particle spreading vs full-Stokes FEM -> figures/fig4_spreading.png"
 	@echo "make stability stiff and extreme cases, judged -> report/stability.md"
-	@echo "make regress   golden values of every scene's headline numbers (pass/fail table)"
+	@echo "make regress   golden values of every scene's headline numbers (pass/fail table; kernel=haswell|sandybridge)"
+	@echo "make regress-spread  re-measure which goldens are chaotic and their tolerances (dt moved by 1-3 ulp)"
 
 # Idempotent: checks the Debian packages and installs only what is missing.
 setup: $(STAMP)
@@ -114,11 +115,17 @@ $(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json analysis/spreading_compare.
 bench: setup
 	$(PY) -m engines.bench
 
+# make regress kernel=haswell: the same cases under another CPU's kernels (native, haswell, sandybridge)
 regress: setup
-	$(PY) -m engines.regress jobs=2
+	$(PY) -m engines.regress jobs=2 $(if $(kernel),kernel=$(kernel))
 
 regress-update: setup
 	$(PY) -m engines.regress jobs=2 update=1
+
+# every case again with dt moved by -3..+3 ulp: classifies each golden as deterministic or chaotic and sets
+# the chaotic ones' tolerances to 3 x the largest deviation measured (writes data/golden.json; ~15 min)
+regress-spread: setup
+	$(PY) -m engines.regress jobs=2 spread=1
 
 stability: setup
 	$(PY) -m engines.stability out=report jobs=2

@@ -465,15 +465,24 @@ def make_ductile(O, n):
             i.phys.unpMax = 0.0
 
 
+def check_params(vals):
+    """Refuse creep options that do not go together (engines.params.ParamError), before
+    anything is written."""
+    from .params import ParamError
+    dim = vals["dim"]
+    if vals.get("relax_volume", "linear") == "area" and dim != 2:
+        raise ParamError("relax_volume", "area is implemented for 2D (dim=2) only")
+    if vals.get("relax_flip", 0.0) > 0 and (dim != 2 or vals["melt_mode"] != "relax"):
+        raise ParamError("relax_flip", "flips are implemented for 2D (dim=2) relax mode only")
+    if vals["creep_mode"] == "calibrated" and creep_calibration(dim) is None:
+        raise ParamError("creep_mode", f"no creep calibration for {dim}D in data/calibration.json "
+                                       "(run make calibrate-creep or use raw)")
+
+
 def install(sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, A_phys=2.4e-24, melt_mode="relax",
             volume="linear", break_stretch=0.0, fracture="pass", flip=0.0):
-    """Create the creep engine, add it to the scene and to the runner's outputs."""
-    if volume == "area" and sim.setup.packing.dim != 2:
-        raise ValueError(("relax_volume", "area is implemented for 2D (dim=2) only"))
-    if flip > 0 and (sim.setup.packing.dim != 2 or melt_mode != "relax"):
-        raise ValueError(("relax_flip", "flips are implemented for 2D (dim=2) relax mode only"))
-    if fracture not in ("pass", "law"):
-        raise ValueError(("creep_fracture", f"{fracture!r} is not one of pass, law"))
+    """Create the creep engine, add it to the scene and to the runner's outputs (the options
+    were checked by check_params before the run started)."""
     if fracture == "pass":
         make_ductile(sim.O, sim.setup.packing.n)
     c = sim.add_engine(Creep(sim, A, K, refreeze_rate, melt=melt, mode=mode, seed=seed, melt_mode=melt_mode,

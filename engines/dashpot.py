@@ -57,7 +57,7 @@ class Dashpot:
             i, j = self.pairs[:, 0], self.pairs[:, 1]
             d = x[j] - x[i]
             n = d / np.linalg.norm(d, axis=1)[:, None]
-            f = (self.c * np.einsum("ij,ij->i", v[j] - v[i], n))[:, None] * n
+            f = (self.c * ((v[j] - v[i]) * n).sum(1))[:, None] * n
             m = len(x)
             F = np.column_stack([np.bincount(i, f[:, a], m) - np.bincount(j, f[:, a], m) for a in range(3)])
             add = O.forces.addF

@@ -20,8 +20,12 @@ def face(pos, a, side, depth=0.75):
 
 
 def slope(coord, disp, mask):
-    """Least-squares d(disp)/d(coord) over the masked particles (a strain)."""
-    return float(np.polyfit(coord[mask], disp[mask], 1)[0])
+    """Least-squares d(disp)/d(coord) over the masked particles (a strain).  Written out as
+    sums rather than np.polyfit, whose LAPACK solve differs in the last bits between CPUs'
+    kernels: the timeseries columns it feeds are then the same on every x86-64."""
+    x, y = np.asarray(coord, float)[mask], np.asarray(disp, float)[mask]
+    dx = x - x.mean()
+    return float((dx * (y - y.mean())).sum() / (dx * dx).sum())
 
 
 def middle(pos, axis=0, fraction=1.0 / 3.0):

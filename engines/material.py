@@ -52,7 +52,10 @@ def measure_modulus_factor_3d(shear_ratio, alpha_kr, size=10):
     kn, R = 1.0, 0.5
     ks = shear_ratio * kn
     res = stiffness.static_tension(p, kn, ks, alpha_kr * ks * R * R, alpha_kr * ks * R * R, R)
-    return res["E"] * 1.0 / kn, {"nu_xz": res["nu_xz"], "nu_xy": res["nu_xy"]}
+    # a sparse direct solve: its last bits depend on the CPU's BLAS kernels, so keep 9 digits
+    # (the finite-size error is 1e-2) and every CPU builds the same micro stiffness
+    sig = lambda x: float(f"{x:.9g}")  # noqa: E731
+    return sig(res["E"] / kn), {"nu_xz": sig(res["nu_xz"]), "nu_xy": sig(res["nu_xy"])}
 
 
 @dataclass

@@ -77,6 +77,8 @@ class Param:
                     raise ParamError(self.name, f"must be a finite number (got {raw})")
             elif k is str:
                 v = str(v)
+                if not v:
+                    raise ParamError(self.name, "must not be empty")
             elif k is list:
                 if isinstance(v, (int, float)) and not isinstance(v, bool):
                     v = [v]
@@ -112,24 +114,26 @@ REGISTRY = {}
 
 # --- run control ------------------------------------------------------------
 P("out", str, "", "-", "output folder (default runs/<scene>)", "choice")
-P("seed", int, 1, "-", "seed of every random number in the run", "choice", lo=0)
-P("t_end", float, 1.0, "s", "simulated time to run", "choice", lo=0, lo_open=True)
-P("dt", float, 0.0, "s", "time step; 0 = dt_safety x the stable limit", "choice", lo=0)
+P("seed", int, 1, "-", "seed of every random number in the run", "choice", lo=0, hi=2 ** 32 - 1)
+P("t_end", float, 1.0, "s", "simulated time to run", "choice", lo=0, lo_open=True, hi=1e9)
+P("dt", float, 0.0, "s", "time step; 0 = dt_safety x the stable limit (rounded down to 3 significant digits)",
+  "choice", lo=0, hi=1.0)
 P("dt_safety", float, 0.3, "-", "fraction of the stable limit used when dt=0",
   "choice (make stability)", lo=0, hi=1, lo_open=True)
 P("allow_unstable_dt", bool, False, "-", "accept a dt above the stable limit (stability studies)", "choice")
-P("record_every", float, 0.0, "s", "interval of timeseries rows; 0 = t_end/200", "choice", lo=0)
-P("check_every", int, 100, "steps", "period of the stability check and progress line", "choice", lo=1)
-P("snapshots", list, [], "s", "times of particle/bond snapshots (t_end is always added)", "choice", lo=0)
+P("record_every", float, 0.0, "s", "interval of timeseries rows; 0 = t_end/200", "choice", lo=0, hi=1e9)
+P("check_every", int, 100, "steps", "period of the stability check and progress line", "choice", lo=1, hi=10 ** 6)
+P("snapshots", list, [], "s", "times of particle/bond snapshots (t_end is always added)", "choice", lo=0, hi=1e9)
 P("vtk", bool, False, "-", "also write VTK files (ParaView) at snapshot times", "choice")
-P("checkpoint_every", float, 0.0, "s", "interval of checkpoints (0: only at the end)", "choice", lo=0)
-P("restart", bool, False, "-", "resume from out/checkpoint (same parameters, t_end may grow)", "choice")
+P("checkpoint_every", float, 0.0, "s", "interval of checkpoints (0: only at the end)", "choice", lo=0, hi=1e9)
+P("restart", bool, False, "-", "resume from the last checkpoint in out (same parameters, t_end may grow; "
+  "with none yet, start again from t=0)", "choice")
 P("threads", int, 1, "-", "OpenMP threads (1 = bit-reproducible)", "choice", lo=1, hi=64)
 # --- geometry ---------------------------------------------------------------
 P("dim", int, 2, "-", "2 = monolayer in the x-z plane (the paper), 3 = full 3D", "paper Sect. 2", choices=(2, 3))
-P("Lx", float, 30.0, "m", "block length along x", "paper Fig. 2", lo=0, lo_open=True)
-P("Ly", float, 10.0, "m", "block width along y (3D only)", "choice", lo=0, lo_open=True)
-P("Lz", float, 30.0, "m", "block height along z", "paper Fig. 2", lo=0, lo_open=True)
+P("Lx", float, 30.0, "m", "block length along x", "paper Fig. 2", lo=0, lo_open=True, hi=1e5)
+P("Ly", float, 10.0, "m", "block width along y (3D only)", "choice", lo=0, lo_open=True, hi=1e5)
+P("Lz", float, 30.0, "m", "block height along z", "paper Fig. 2", lo=0, lo_open=True, hi=1e5)
 P("a", float, 1.0, "m", "particle diameter = lattice spacing", "paper Sect. 2 (about 1 m)",
   lo=0.01, hi=100)
 P("packing", str, "regular", "-", "regular lattice or amorphous (jittered)", "paper Sect. 2",
@@ -151,7 +155,7 @@ P("shear_strength_ratio", float, 1.0, "-", "shear/normal breaking force of a bon
 P("friction", float, 0.5, "-", "ice-ice friction coefficient of unbonded contacts", "Schulson & Fortt 2012",
   lo=0, hi=10)
 P("contact_damping", float, 1e5, "N s/m", "collision damping C' (mapped to YADE local damping)",
-  "paper Sect. 2", lo=0)
+  "paper Sect. 2", lo=0, hi=1e12)
 P("local_damping", float, -1.0, "-", "YADE local damping; -1 = derived from contact_damping", "choice",
   lo=-1, hi=1, hi_open=True)
 P("damp_gravity", bool, False, "-", "local damping acts on the net force incl. gravity (no dead band around "
@@ -171,9 +175,9 @@ P("floor", str, "rigid", "-", "none, rigid (frictional), frictionless, soft (lin
 P("floor_friction", float, 0.5, "-", "friction coefficient ice-floor (rigid and soft floors)", "choice",
   lo=0, hi=10)
 P("floor_kn", float, 1e8, "N/m", "normal spring per particle contact of the soft floor", "choice (Fig. 2 mud)",
-  lo=0, lo_open=True)
+  lo=0, lo_open=True, hi=1e15)
 P("floor_ks", float, 1e7, "N/m", "tangential spring per particle contact of the soft floor", "choice",
-  lo=0, lo_open=True)
+  lo=0, lo_open=True, hi=1e15)
 
 
 def select(names, **defaults):
@@ -253,9 +257,9 @@ P("load_strain", float, 1e-5, "-", "static tension: applied stress as a strain o
   "choice (well below eps_c)", lo=0, hi=0.1, lo_open=True)
 P("strain_rate", float, 1e-3, "1/s", "pull: grip separation rate / bar length", "choice (quasi-static)",
   lo=0, hi=10, lo_open=True)
-P("tip_force", float, 1e4, "N", "cantilever: total downward force on the free end", "choice", lo=0)
-P("clamp", float, 2.0, "m", "cantilever: length of the clamped (fixed) end", "choice", lo=0, lo_open=True)
-P("v0", float, 0.01, "m/s", "vibration: amplitude of the initial longitudinal velocity mode", "choice", lo=0)
+P("tip_force", float, 1e4, "N", "cantilever: total downward force on the free end", "choice", lo=0, hi=1e12)
+P("clamp", float, 2.0, "m", "cantilever: length of the clamped (fixed) end", "choice", lo=0, lo_open=True, hi=1e5)
+P("v0", float, 0.01, "m/s", "vibration: amplitude of the initial longitudinal velocity mode", "choice", lo=0, hi=1e3)
 # --- creep (melt / refreeze) ----------------------------------------------------
 P("creep", bool, False, "-", "add the melt/refreeze creep engine", "choice")
 P("A", float, 5e-19, "Pa^-3 s^-1", "Glen's rate factor of the simulated ice (A_sim)", "paper Sect. 3 (about 1e5 x real ice)",
@@ -267,7 +271,7 @@ P("creep_mode", str, "calibrated", "-", "calibrated: A is the measured Glen A; r
 P("melt_period", int, 20, "steps", "K: steps between melt/refreeze passes", "creep K study (README)",
   lo=1, hi=100000)
 P("refreeze_rate", float, 0.01, "1/s", "lambda_f: rate at which touching unbonded pairs refreeze", "choice "
-  "(slow against a 10-20 s calving event; test_refreezing_rate checks the rate)", lo=0)
+  "(slow against a 10-20 s calving event; test_refreezing_rate checks the rate)", lo=0, hi=1e6)
 P("melt_mode", str, "relax", "-", "relax: a melted bond refreezes at once, releasing its deviatoric strain; "
   "break: it breaks (paper's rule; refreezes only while touching)", "choice (see engines/creep.py)",
   choices=("relax", "break"))
@@ -296,9 +300,9 @@ P("air_drag", bool, False, "-", "also drag in air (rho 1.2 kg/m^3) above the wat
 P("water_period", int, 10, "steps", "steps between buoyancy/drag updates", "choice (water study)",
   lo=1, hi=10000)
 P("early_time", float, 2.0, "s", "calving: time of the early fragment-size distribution (nearest snapshot)",
-  "choice (paper Fig. 3A: early in the event; the default block's flanks collapse within 2-3 s)", lo=0)
+  "choice (paper Fig. 3A: early in the event; the default block's flanks collapse within 2-3 s)", lo=0, hi=1e9)
 P("out_years", list, [0.0, 3.0, 5.0, 7.0], "yr", "spreading: physical times of the outline snapshots",
-  "paper Fig. 4", lo=0)
+  "paper Fig. 4", lo=0, hi=1e6)
 # --- slope and surge (issue 5) ---------------------------------------------------
 P("bed_length", float, 1000.0, "m", "slope: length of the bed downslope of the block's upper edge (anchors must "
   "lie in [0, bed_length]; a frictionless apron of 10 a extends upslope)", "choice (room for a surge's runout)",
@@ -316,4 +320,4 @@ P("anchor_friction", float, 10.0, "-", "slope: friction coefficient ice-bed on a
 P("overburden", float, 1.0, "-", "slope: factor on the overburden pressure rho g cos(tilt) depth on the upper "
   "vertical edge (0 = off)", "paper Sect. 3 (upstream slab of the same thickness)", lo=0, hi=10)
 P("surge_speed", float, 0.5, "m/s", "slope: a run is surging while more than a quarter of its mass moves faster than this",
-  "choice (analysis/slope_classify.py)", lo=0, lo_open=True)
+  "choice (analysis/slope_classify.py)", lo=0, lo_open=True, hi=1e3)

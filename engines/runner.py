@@ -11,14 +11,16 @@ Contract (design.md section 4): the output folder holds
 * ``snapshots/`` -- ``NNNN_particles.csv`` (id,x,y,z,radius,mass,vx,vy,vz) and
   ``NNNN_bonds.csv`` (id1,id2 of intact bonds) with an index ``snapshots.csv``;
   VTK files for ParaView with ``vtk=1``;
-* ``checkpoint.yade.gz`` + ``checkpoint.json`` -- the saved scene and the
-  runner's state, so ``restart=1`` resumes bit-identically;
+* ``checkpoint_<step>.yade.gz`` + ``checkpoint.json`` -- the saved scene and
+  the runner's state (parameters and derived info included), committed
+  atomically, so ``restart=1`` resumes bit-identically after a kill at any moment;
 * ``summary.json`` -- whatever the scene reports.
 
 The loop steps YADE from Python (``O.step()``), which costs a few microseconds per
 step, and every ``check_every`` steps tests the state: non-finite energy or
 positions, particles outside the domain, kinetic energy above the bound that
-energy conservation allows, or (at record times) overlaps beyond half a radius.
+energy conservation allows (also tested at every record, so a spike between two
+checks is caught), or (at record times) overlaps beyond half a radius.
 Any of these stops the run with a one-line message, keeps what was written,
 writes no non-finite number, marks the manifest ``failed`` and exits with 3.
 """
@@ -27,6 +29,8 @@ import json
 import math
 import os
 import platform
+import re
+import signal
 import subprocess
 import sys
 import time
@@ -37,6 +41,64 @@ from . import params as P
 from . import yade_env
 
 EXIT_UNSTABLE = 3
+# names of the files a run writes into its folder (nothing else there is ever removed)
+CHECKPOINT_SCENE = re.compile(r"(tmp_)?checkpoint_\d{12}\.yade\.gz")
+OUTPUT_NAME = re.compile(r"(manifest\.json|summary\.json|timeseries\.csv|checkpoint\.json)(\.tmp)?|"
+                         r"checkpoint\.yade\.gz|" + CHECKPOINT_SCENE.pattern)
+SNAPSHOT_NAME = re.compile(r"snapshots\.csv(\.tmp)?|\d{4}_(particles|bonds)\.csv|\d{4}-spheres-\d{8}\.vtk")
+# parameters a restart may change
+RESTART_FREE = ("t_end", "restart", "checkpoint_every", "snapshots", "out")
+
+
+def is_project_run(out):
+    """True if ``out`` holds a manifest written by this project's runner."""
+    try:
+        with open(os.path.join(out, "manifest.json")) as f:
+            m = json.load(f)
+    except (OSError, ValueError):
+        return False
+    return isinstance(m, dict) and {"scene", "status", "parameters"} <= set(m)
+
+
+def read_checkpoint(out):
+    """The committed checkpoint state of ``out``, or None if there is none whole."""
+    try:
+        with open(os.path.join(out, "checkpoint.json")) as f:
+            st = json.load(f)
+    except (OSError, ValueError):
+        return None
+    if "scene_file" not in st or not os.path.isfile(os.path.join(out, st["scene_file"])):
+        return None
+    return st
+
+
+def _truncate_lines(path, n):
+    """Keep the first n complete lines of a text file (a torn last line goes)."""
+    if not os.path.exists(path):
+        return
+    with open(path) as f:
+        lines = f.readlines()
+    lines = [ln for ln in lines[:n] if ln.endswith("\n")]
+    with open(path + ".tmp", "w") as f:        # replaced atomically: a kill here loses nothing
+        f.writelines(lines)
+    os.replace(path + ".tmp", path)
+
+
+def _fsync(path):
+    if os.path.exists(path):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _fsync_dir(path):
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 class Unstable(Exception):
@@ -80,6 +142,8 @@ class Runner:
         self.t0_wall = time.time()
         self.status = "running"
         self.reason = None
+        self.resumed = False        # set when resuming from a checkpoint
+        self.e_bound = math.inf     # the guard's kinetic-energy bound, set when the loop starts
         self._ts_cols = None
         self.snap_index = 0
         self.next_snap = 0
@@ -116,17 +180,75 @@ class Runner:
             json.dump(self.manifest(), f, indent=1, default=_json_default)
         os.replace(tmp, os.path.join(self.out, "manifest.json"))
 
-    def prepare_output(self):
-        os.makedirs(os.path.join(self.out, "snapshots"), exist_ok=True)
+    # ------------------------------------------------------------ the output folder
+    def project_files(self):
+        """Paths (relative to out) of the files in ``out`` that this project wrote:
+        the names the runner gives its outputs, and only in a folder that holds a
+        project manifest.  Anything else in the folder is the user's and is kept."""
+        if not is_project_run(self.out):
+            return []
+        found = [n for n in os.listdir(self.out) if OUTPUT_NAME.fullmatch(n)
+                 and os.path.isfile(os.path.join(self.out, n))]
+        snaps = os.path.join(self.out, "snapshots")
+        if os.path.isdir(snaps):
+            found += [os.path.join("snapshots", n) for n in os.listdir(snaps) if SNAPSHOT_NAME.fullmatch(n)
+                      and os.path.isfile(os.path.join(snaps, n))]
+        return sorted(found)
+
+    def check_output(self):
+        """Before anything is written: refuse an ``out`` that is a file, or a non-empty
+        folder that holds no run of this project; on ``restart=1`` read the checkpoint
+        and refuse parameters that differ from it.  Returns the checkpoint state, or
+        None for a fresh start (also on ``restart=1`` when no checkpoint was written
+        yet: the run then starts again from t = 0)."""
+        out = self.out
+        if os.path.exists(out) and not os.path.isdir(out):
+            raise P.ParamError("out", f"{out} is a file, not a folder")
+        if os.path.isdir(out) and os.listdir(out) and not is_project_run(out):
+            raise P.ParamError("out", f"{out} is not empty and holds no run of this project (no manifest.json "
+                                      "written by a scene): refusing to write into it; name a new or empty folder")
         if not self.p.get("restart"):
-            for name in os.listdir(self.out):
-                path = os.path.join(self.out, name)
-                if os.path.isfile(path):
-                    os.remove(path)
-            for name in os.listdir(os.path.join(self.out, "snapshots")):
-                os.remove(os.path.join(self.out, "snapshots", name))
+            return None
+        st = read_checkpoint(out)
+        if st is None:
+            print(f"warning: restart=1 but {out} holds no complete checkpoint yet: starting from t=0",
+                  file=sys.stderr)
+            return None
+        if st.get("scene") != self.scene:
+            raise P.ParamError("restart", f"the checkpoint in {out} is of scene {st.get('scene')!r}, not {self.scene!r}")
+        for n, v in st["parameters"].items():
+            if n in RESTART_FREE or n not in self.p:
+                continue
+            if v != self.p[n]:
+                raise P.ParamError(n, f"differs from the checkpointed run ({v!r})")
+        if self.p["t_end"] <= st["t"]:
+            raise P.ParamError("t_end", f"must exceed the checkpoint time {st['t']:g} s")
+        return st
+
+    def prepare_output(self):
+        """Fresh start: remove this project's earlier outputs from ``out`` (only those),
+        then write the ``running`` manifest.  The old manifest is replaced, not removed,
+        so a kill during the clean-up leaves a folder that is still recognised as a run."""
+        for rel in self.project_files():
+            if rel != "manifest.json":
+                os.remove(os.path.join(self.out, rel))
+        os.makedirs(os.path.join(self.out, "snapshots"), exist_ok=True)
         self.O = None
         self.write_manifest()
+
+    def restore_outputs(self, st):
+        """Restart: cut the timeseries and the snapshot index back to the checkpoint (a
+        run killed later wrote rows and snapshots the resumed run writes again; a kill
+        during a write leaves at most a torn last line, which goes too)."""
+        ts = os.path.join(self.out, "timeseries.csv")
+        _truncate_lines(ts, st["rows"] + 1)
+        _truncate_lines(os.path.join(self.out, "snapshots", "snapshots.csv"), st["snap_index"] + 1)
+        for name in os.listdir(self.out):     # scene files of checkpoints that were never committed
+            if CHECKPOINT_SCENE.fullmatch(name) and name != st["scene_file"]:
+                os.remove(os.path.join(self.out, name))
+        self.rows, self.snap_index, self.next_snap = st["rows"], st["snap_index"], st["next_snap"]
+        self.next_record, self._ts_cols = st["next_record"], st["cols"]
+        self._ck_file = st["scene_file"]
 
     # ------------------------------------------------------------ state reads
     def bind(self, O, law, newton, masses, radius, ids):
@@ -147,8 +269,8 @@ class Runner:
         return np.column_stack(cols)[: len(self.ids)]
 
     def epot(self, pos):
-        g = np.asarray(self.newton.gravity)
-        return float(-(self.mass * (pos @ g)).sum())
+        g = np.asarray(self.newton.gravity)    # (no BLAS: the same bits on every CPU)
+        return float(-(self.mass * (pos[:, 0] * g[0] + pos[:, 1] * g[1] + pos[:, 2] * g[2])).sum())
 
     def bond_scan(self):
         """Intact bonds, real contacts and the largest overlap/radius (Python pass over the
@@ -203,10 +325,13 @@ class Runner:
             raise Unstable(f"non-finite value in the record at t={O.time:.6g} s")
         if worst > 0.5:
             raise Unstable(f"overlap of {worst:.2f} radii at t={O.time:.6g} s (bound 0.5)")
+        if ek > self.e_bound:        # also between the check_every checks: a short spike is caught here
+            raise Unstable(f"kinetic energy {ek:.3g} J exceeds the bound {self.e_bound:.3g} J at t={O.time:.6g} s "
+                           f"(record at step {O.iter}): the integration is unstable (dt={self.dt:.3g} s)")
         path = os.path.join(self.out, "timeseries.csv")
         if self._ts_cols is None:
             self._ts_cols = list(row)
-            if not (self.p.get("restart") and os.path.exists(path)):
+            if not self.resumed:
                 with open(path, "w") as f:
                     f.write(",".join(self._ts_cols) + "\n")
         with open(path, "a") as f:
@@ -251,44 +376,47 @@ class Runner:
 
     # ------------------------------------------------------------ checkpoint
     def checkpoint(self, extra_state):
+        """Save the scene and the runner's state so that ``restart=1`` resumes
+        bit-identically.  Crash-safe: the scene goes to a new file
+        ``checkpoint_<step>.yade.gz`` (written under a temporary name, then renamed),
+        then ``checkpoint.json`` -- self-sufficient: parameters, derived info, loop
+        state, engine states and the name of its scene file -- is replaced
+        atomically; that rename is the commit.  The previous scene file is removed
+        only after it.  A kill at any moment leaves the last committed pair whole."""
         O = self.O
-        O.save(os.path.join(self.out, "checkpoint.yade.gz"))
-        st = {"t": float(O.time), "step": int(O.iter), "rows": self.rows, "snap_index": self.snap_index,
-              "next_snap": self.next_snap, "next_record": self.next_record, "cols": self._ts_cols,
+        self._ck_count = getattr(self, "_ck_count", 0) + 1
+        name = f"checkpoint_{int(O.iter):012d}.yade.gz"
+        tmp = os.path.join(self.out, "tmp_" + name)
+        O.save(tmp)
+        _fsync(tmp)
+        self._fault("scene_written")
+        os.replace(tmp, os.path.join(self.out, name))
+        self._fault("scene_renamed")
+        _fsync(os.path.join(self.out, "timeseries.csv"))
+        st = {"scene": self.scene, "scene_file": name, "t": float(O.time), "step": int(O.iter),
+              "rows": self.rows, "snap_index": self.snap_index, "next_snap": self.next_snap,
+              "next_record": self.next_record, "cols": self._ts_cols,
+              "parameters": {n: self.p[n] for n in self.table}, "info": self.info,
               "engines": extra_state()}
-        with open(os.path.join(self.out, "checkpoint.json"), "w") as f:
-            json.dump(st, f, default=_json_default)
-
-    def load_checkpoint(self):
         path = os.path.join(self.out, "checkpoint.json")
-        if not os.path.exists(path):
-            raise P.ParamError("restart", f"no checkpoint in {self.out}")
-        with open(path) as f:
-            st = json.load(f)
-        with open(os.path.join(self.out, "manifest.json")) as f:
-            old = json.load(f)["parameters"]
-        for n, v in old.items():
-            if n in ("t_end", "restart", "checkpoint_every", "snapshots", "out") or n not in self.p:
-                continue
-            if v["value"] != self.p[n]:
-                raise P.ParamError(n, f"differs from the checkpointed run ({v['value']!r})")
-        if self.p["t_end"] <= st["t"]:
-            raise P.ParamError("t_end", f"must exceed the checkpoint time {st['t']:g} s")
-        # drop timeseries rows and snapshots written after the checkpoint
-        ts = os.path.join(self.out, "timeseries.csv")
-        with open(ts) as f:
-            lines = f.readlines()[: st["rows"] + 1]
-        with open(ts, "w") as f:
-            f.writelines(lines)
-        idx = os.path.join(self.out, "snapshots", "snapshots.csv")
-        if os.path.exists(idx):
-            with open(idx) as f:
-                lines = f.readlines()[: st["snap_index"] + 1]
-            with open(idx, "w") as f:
-                f.writelines(lines)
-        self.rows, self.snap_index, self.next_snap = st["rows"], st["snap_index"], st["next_snap"]
-        self.next_record, self._ts_cols = st["next_record"], st["cols"]
-        return st
+        with open(path + ".tmp", "w") as f:
+            json.dump(st, f, default=_json_default)
+            f.flush()
+            os.fsync(f.fileno())
+        self._fault("state_written")
+        os.replace(path + ".tmp", path)
+        _fsync_dir(self.out)
+        self._fault("committed")
+        old, self._ck_file = getattr(self, "_ck_file", None), name
+        if old and old != name and os.path.exists(os.path.join(self.out, old)):
+            os.remove(os.path.join(self.out, old))
+        self.write_manifest()
+
+    def _fault(self, stage):
+        """Fault injection for the crash-safety test: ``GLACIER_KILL_AT=stage:n`` sends
+        SIGKILL to this process at that stage of its n-th checkpoint."""
+        if os.environ.get("GLACIER_KILL_AT") == f"{stage}:{self._ck_count}":
+            os.kill(os.getpid(), signal.SIGKILL)
 
     # ------------------------------------------------------------ the loop
     def run(self, dt, engines_state=lambda: {}, domain=None, restarted=False):
@@ -312,6 +440,7 @@ class Runner:
             e_bound = self.info["energy_bound_J"]   # (the law is not callable before a step)
         else:
             e_bound = self.info["energy_bound_J"] = self.energy_bound()
+        self.e_bound = e_bound
         last_print = time.time()
         start_wall, start_iter = time.time(), O.iter
         eps = 0.5 * dt

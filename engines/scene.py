@@ -8,8 +8,16 @@ order, so that bad input never starts a run:
    out-of-range values stop with one line naming the parameter, exit 2);
 2. check consistency (block at least one particle, floor springs, dt against the
    stable limit computed from the packing's stiffness matrix);
-3. create the output folder (manifest ``running``), import YADE, build, bond;
-4. run, write the summary, mark the manifest ``complete``.
+3. check the output folder: a non-empty folder that holds no run of this
+   project is refused, and on ``restart=1`` the checkpoint must match the
+   parameters -- still before anything is written or deleted;
+4. create the output folder (manifest ``running``), import YADE, build, bond;
+5. run, write the summary, mark the manifest ``complete``.
+
+The automatic time step is ``dt_safety`` x the stable limit rounded *down* to
+``DT_DIGITS`` significant digits: the limit comes from an eigenvalue whose last
+bits depend on the CPU's BLAS/LAPACK kernels (AVX-512 or not), and the rounding
+keeps those bits out of the run, so one seed gives one trajectory on any x86-64.
 """
 import math
 import os
@@ -30,6 +38,57 @@ ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "
 ENV = ["g", "tilt", "floor", "floor_friction", "floor_kn", "floor_ks"]
 CREEP = ["A", "A_phys", "creep_mode", "melt_period", "refreeze_rate", "melt", "melt_mode", "creep_fracture"]
 WATER = ["water_level", "rho_w", "drag_cd", "air_drag", "water_period"]
+
+
+DT_DIGITS = 3                  # significant digits kept of the automatic dt (rounded down)
+BYTES_PER_PARTICLE = {2: 24e3, 3: 48e3}   # peak memory per particle, bonds included [B]
+BYTES_BASE = 150e6             # YADE, numpy and scipy loaded [B]
+# (measured with /usr/bin/time on block.py, t_end=1e-3: 2D 11,500 / 23,000 particles 390 / 639 MB,
+#  3D 11,040 particles 627 MB; the constants round those slopes up)
+
+
+def round_down(x, digits=DT_DIGITS):
+    """x rounded towards zero to ``digits`` significant decimal digits (x > 0)."""
+    e = math.floor(math.log10(x)) - (digits - 1)
+    m = math.floor(x / 10.0 ** e * (1 + 1e-12))      # (1 + 1e-12): 1.2e-4 stays 1.2e-4
+    return float(f"{m}e{e}")
+
+
+def memory_available():
+    """Bytes this machine can give a run now (MemAvailable of /proc/meminfo)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check_size(vals):
+    """Refuse a block whose particle count or memory estimate exceeds the machine."""
+    counts = lattice.lattice_counts((vals["Lx"], vals["Ly"], vals["Lz"]), vals["a"], vals["dim"])
+    names = ("Lx", "Ly", "Lz") if vals["dim"] == 3 else ("Lx", "Lz")
+    for name, c in zip(("Lx", "Ly", "Lz"), counts):
+        if c < 1:
+            raise P.ParamError(name, f"block of {vals[name]:g} m is smaller than one particle "
+                                     f"(a={vals['a']:g} m)")
+    n = math.prod(counts)
+    need = BYTES_BASE + BYTES_PER_PARTICLE[vals["dim"]] * n
+    have = memory_available()
+    given = ", ".join(f"{k}={vals[k]:g}" for k in names + ("a",))
+    if n > 2 ** 31 - 16:
+        raise P.ParamError(names[0], f"{given} makes {n:.3g} particles, more than YADE can number")
+    if have is not None and need > have:
+        raise P.ParamError(names[0], f"{given} makes {n:.3g} particles, about {need / 2 ** 30:.3g} GiB, more than "
+                                     f"the {have / 2 ** 30:.3g} GiB this machine has available")
+    return n
+
+
+def has_creep(vals):
+    """A scene has creep if it says so (``creep=1``) or always has it (lists CREEP only)."""
+    return bool(vals.get("creep", "A" in vals))
 
 
 def has_water(vals):
@@ -55,13 +114,10 @@ def add_creep(sim):
     """Install the creep engine with the scene's creep parameters."""
     from . import creep
     v = sim.vals
-    try:
-        return creep.install(sim, v["A"], v["melt_period"], v["refreeze_rate"], melt=v["melt"],
-                             mode=v["creep_mode"], seed=v["seed"], A_phys=v["A_phys"], melt_mode=v["melt_mode"],
-                             volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
-                             fracture=v.get("creep_fracture", "pass"), flip=v.get("relax_flip", 0.0))
-    except ValueError as e:
-        P.fail(P.ParamError(*e.args[0]))
+    return creep.install(sim, v["A"], v["melt_period"], v["refreeze_rate"], melt=v["melt"],
+                         mode=v["creep_mode"], seed=v["seed"], A_phys=v["A_phys"], melt_mode=v["melt_mode"],
+                         volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
+                         fracture=v.get("creep_fracture", "pass"), flip=v.get("relax_flip", 0.0))
 
 
 class Setup:
@@ -71,11 +127,8 @@ class Setup:
         self.vals = vals
         jit = vals["jitter"] if vals["packing"] == "amorphous" else 0.0
         size = (vals["Lx"], vals["Ly"], vals["Lz"])
-        counts = lattice.lattice_counts(size, vals["a"], vals["dim"])
-        for name, c in zip(("Lx", "Ly", "Lz"), counts):
-            if c < 1:
-                raise P.ParamError(name, f"block of {vals[name]:g} m is smaller than one particle "
-                                         f"(a={vals['a']:g} m)")
+        check_size(vals)
+        self.check_consistency(vals)
         self.packing = lattice.build_packing(size, vals["a"], vals["dim"], jitter=jit, seed=vals["seed"])
         self.micro = material.micro_params(vals["E"], vals["rho"], vals["a"], vals["eps_c"], vals["dim"],
                                            vals["shear_ratio"], vals["alpha_kr"], vals["shear_strength_ratio"],
@@ -91,7 +144,7 @@ class Setup:
             nb = 6 if vals["dim"] == 2 else 12
             self.dt_limit = min(self.dt_limit, self.micro.mass / (nb * vals["contact_damping"]))
         if vals["dt"] == 0.0:
-            self.dt = vals["dt_safety"] * self.dt_limit
+            self.dt = round_down(vals["dt_safety"] * self.dt_limit)
         else:
             self.dt = vals["dt"]
             if self.dt > self.dt_limit and not vals["allow_unstable_dt"]:
@@ -104,16 +157,21 @@ class Setup:
         else:
             self.damping = material.local_damping_from_contact_damping(vals["contact_damping"], self.micro.kn,
                                                                        self.micro.mass)
+        if vals["t_end"] / self.dt > 5e8:
+            raise P.ParamError("t_end", f"needs {vals['t_end'] / self.dt:.3g} steps (more than 5e8)")
+
+    @staticmethod
+    def check_consistency(vals):
+        """Checks between parameters that need no packing (scene-level ones included)."""
         if vals.get("prestress", "none") != "none" and vals["packing"] != "regular":
             raise P.ParamError("prestress", "a cryostatic prestress needs the regular lattice (packing=regular)")
         if vals.get("prestress", "none") != "none" and vals["tilt"] != 0.0:
             raise P.ParamError("prestress", "a cryostatic prestress needs untilted gravity (tilt=0)")
         if has_water(vals) and vals["tilt"] != 0.0:
             raise P.ParamError("tilt", "water needs untilted gravity (tilt=0): the water surface is horizontal")
-        if vals.get("relax_volume") == "area" and vals["dim"] != 2:
-            raise P.ParamError("relax_volume", "area is implemented for 2D (dim=2) only")
-        if vals["t_end"] / self.dt > 5e8:
-            raise P.ParamError("t_end", f"needs {vals['t_end'] / self.dt:.3g} steps (more than 5e8)")
+        if has_creep(vals):
+            from . import creep
+            creep.check_params(vals)
 
     def domain(self):
         """Box no particle may leave, and the height over which gravity can do work.
@@ -149,28 +207,40 @@ def root_dir():
     return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def main(scene, table, compose=None, summarize=None, argv=None):
-    """Run a scene.  ``compose(sim)`` adds the scene's engines (and measures)
+def prepare(scene, table, argv=None, check=None):
+    """Every check of a run, before anything is written or deleted: the parameters,
+    their consistency (``check(vals)``: the scene's own), the block's size, the
+    stable time step, the output folder and, on restart, the checkpoint.
+    Returns (runner, setup, checkpoint state or None); raises ParamError."""
+    vals, given = P.parse(table, argv)
+    if check:
+        check(vals)
+    setup = Setup(vals)
+    run = R.Runner(scene, table, vals, given, root_dir())
+    st = run.check_output()
+    return run, setup, st
+
+
+def main(scene, table, compose=None, summarize=None, argv=None, check=None):
+    """Run a scene.  ``check(vals)`` raises ParamError for the scene's own
+    inconsistent input; ``compose(sim)`` adds the scene's engines (and measures)
     after the block is built; ``summarize(sim)`` fills sim.runner.summary."""
     try:
-        vals, given = P.parse(table, argv)
-        setup = Setup(vals)
+        run, setup, st = prepare(scene, table, argv, check)
     except P.ParamError as e:
         P.fail(e)
-    run = R.Runner(scene, table, vals, given, root_dir())
     sim = Sim(run, setup)
-    if vals["restart"]:
-        try:
-            st = run.load_checkpoint()
-        except P.ParamError as e:
-            P.fail(e)
+    vals = setup.vals
+    if st is not None:
+        run.restore_outputs(st)
+        sim.resumed = run.resumed = True
         sim.resume(st, compose)
     else:
         run.prepare_output()
         sim.start(compose)
     lo, hi, extent = setup.domain()
     run.domain_extent = extent
-    run.run(setup.dt, engines_state=sim.engines_state, domain=(lo, hi), restarted=vals["restart"])
+    run.run(setup.dt, engines_state=sim.engines_state, domain=(lo, hi), restarted=st is not None)
     if summarize:
         summarize(sim)
     run.finish()
@@ -185,6 +255,7 @@ class Sim:
         self.setup = setup
         self.vals = setup.vals
         self.engines = {}          # name -> object with state()/set_state() (for checkpoints)
+        self.resumed = False       # True while resuming from a checkpoint (restart=1 with one)
 
     def _yade(self):
         yade = yade_env.load(self.vals["threads"])
@@ -225,7 +296,7 @@ class Sim:
 
     def resume(self, st, compose):
         yade, O = self._yade()
-        O.load(os.path.join(self.runner.out, "checkpoint.yade.gz"))
+        O.load(os.path.join(self.runner.out, st["scene_file"]))
         self.O = O
         n = self.setup.packing.n
         law = [e for e in O.engines if getattr(e, "label", "") == "iloop"][0].lawDispatcher.functors[0]
@@ -235,9 +306,7 @@ class Sim:
                   "radius": np.array([O.bodies[i].shape.radius for i in range(n)]), "law": law,
                   "newton": newton, "ip2": ip2}
         self._bind()
-        import json
-        with open(os.path.join(self.runner.out, "manifest.json")) as f:
-            self.runner.info = json.load(f)["info"]
+        self.runner.info = st["info"]
         if compose:
             compose(self)
         for name, s in st.get("engines", {}).items():

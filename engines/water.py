@@ -97,7 +97,7 @@ class Water:
 def install(sim):
     v = sim.vals
     w = sim.add_engine(Water(sim, v["water_level"], v["rho_w"], v["drag_cd"], v["air_drag"], v["water_period"]))
-    if not v["restart"]:
+    if not sim.resumed:
         # buoyancy acts from the first step: the PyRunner runs after the integrator,
         # so its first pass would leave the first step without it (a restart
         # re-applies the saved forces instead)

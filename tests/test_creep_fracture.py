@@ -40,12 +40,14 @@ def test_law_kicks_a_crept_bond_apart():
 
 def test_crept_slope_keeps_its_bonds(scene_runner):
     """The Figs. 5-6 block, fully anchored, creep on: with the law's kick 95 % of the bonds were
-    gone by 3 s (measured); with the pass, fractures stay at the front (measured: 90 % of the
-    bonds left at 3 s).  Run with the C' damping mapping (D = 0.044), under which the front breaks
-    within 3 s; with the scene's D = 0.1 the first creep-pass fracture comes at 6 s."""
+    gone by 3 s (measured); with the pass, fractures stay at the front.  The fraction left at 3 s
+    is chaotic (the front's fracture cascade): measured 0.888 at the default dt and 0.888-0.904
+    with dt moved by -5, -2, -1, +1, +2, +5 ulp (7 runs), so the bound is 0.85, well clear of
+    the 0.05 of the law's kick.  Run with the C' damping mapping (D = 0.044), under which the
+    front breaks within 3 s; with the scene's D = 0.1 the first creep-pass fracture comes at 6 s."""
     r = scene_runner("slope", "anchor_fraction=1.0", "t_end=3", "record_every=0.5", "local_damping=-1")
     assert r.rc == 0, r.stderr
     ts = pd.read_csv(r.out + "/timeseries.csv")
-    assert ts["bonds"].iloc[-1] > 0.9 * ts["bonds"].iloc[0]
+    assert ts["bonds"].iloc[-1] > 0.85 * ts["bonds"].iloc[0]
     assert ts["fractured"].iloc[-1] > 0           # the pass does break bonds
     assert r.manifest["status"] == "complete"

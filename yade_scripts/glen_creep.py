@@ -35,7 +35,7 @@ def strains(sim):
     out = {}
     for ax, name in ((0, "eps_xx"), (2, "eps_zz")) + (((1, "eps_yy"),) if pk.dim == 3 else ()):
         m = sim.core
-        out[name] = float(np.polyfit(sim.pos0[m, ax], u[m, ax], 1)[0])
+        out[name] = loading.slope(sim.pos0[:, ax], u[:, ax], m)
     return out
 
 

@@ -51,15 +51,12 @@ def block_length(v):
     return lattice.lattice_counts((v["Lx"], v["Ly"], v["Lz"]), v["a"], v["dim"])[0] * v["a"]
 
 
-def precheck():
-    """Bed consistency, before anything runs (one line naming the parameter, exit 2)."""
+def check(v):
+    """Bed consistency, checked with every other input before anything is written."""
     try:
-        v, _ = params.parse(TABLE)
         bed.check(v, block_length(v))
-    except params.ParamError as e:
-        params.fail(e)
     except ValueError as e:
-        params.fail(params.ParamError(*e.args[0]))
+        raise params.ParamError(*e.args[0]) from None
 
 
 def compose(sim):
@@ -70,7 +67,7 @@ def compose(sim):
     anchors = bed.anchor_intervals(L, v["anchor_top"], v["anchor_fraction"], v["anchor_count"], v["anchors"])
     r.info["anchors_m"] = anchors
     r.info["anchored_length_m"] = float(sum(min(b, L) - max(a, 0.0) for a, b in anchors if b > 0 and a < L))
-    if not v["restart"]:
+    if not sim.resumed:
         r.info["bed_tiles"] = bed.install_bed(sim, anchors)
     if v["overburden"] > 0:
         bed.install_overburden(sim, v["overburden"])
@@ -85,11 +82,11 @@ def compose(sim):
     def measure():
         pos = r.positions()
         vel = np.array([tuple(O.bodies[i].state.vel) for i in range(n)])
-        mom = mass @ vel
+        mom = (mass[:, None] * vel).sum(0)     # sums, not BLAS: the same bits on every CPU
         fast = float(mass[np.linalg.norm(vel, axis=1) > v["surge_speed"]].sum() / M)
         bonds = r.bond_scan()[0]
         deg = np.bincount(bonds.ravel(), minlength=n)
-        return {"x_com": float(mass @ pos[:, 0] / M), "z_com": float(mass @ pos[:, 2] / M),
+        return {"x_com": float((mass * pos[:, 0]).sum() / M), "z_com": float((mass * pos[:, 2]).sum() / M),
                 "vx_com": float(mom[0] / M), "vz_com": float(mom[2] / M),
                 "viscous": int(np.count_nonzero(deg < deg0)), "mobile": fast}
     r.measures.append(measure)
@@ -142,5 +139,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    precheck()
-    scene.main("slope", TABLE, compose=compose, summarize=summarize)
+    scene.main("slope", TABLE, compose=compose, summarize=summarize, check=check)

@@ -1,0 +1,106 @@
+"""Crash-safe restart: a run killed (SIGKILL) at any moment, during a checkpoint write included,
+resumes with restart=1 and ends with the same timeseries and snapshots, byte for byte, as a run
+that was never interrupted."""
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from conftest import PY, ROOT, run_scene
+
+# creep (random state), water (permanent forces) and several checkpoints: what a restart must carry
+WORDS = ["Lx=10", "Lz=10", "t_end=1.2", "creep=1", "water=1", "water_level=8", "checkpoint_every=0.2", "seed=4",
+         "record_every=0.01", "snapshots=[0.3,0.7]"]
+OUTPUTS = ["timeseries.csv", "snapshots/snapshots.csv"] + [f"snapshots/{k:04d}_{w}.csv" for k in range(3)
+                                                          for w in ("particles", "bonds")]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    r = run_scene("block", tmp_path_factory.mktemp("ref") / "full", *WORDS)
+    assert r.rc == 0, r.stderr
+    return r
+
+
+def resume_and_compare(out, reference):
+    r = run_scene("block", out, *WORDS, "restart=1")
+    assert r.rc == 0, r.stderr
+    assert r.manifest["status"] == "complete"
+    for f in OUTPUTS:
+        assert r.read(f) == reference.read(f), f
+    left = sorted(n for n in os.listdir(out) if n.startswith(("checkpoint", "tmp_")))
+    assert left == ["checkpoint.json", [n for n in os.listdir(reference.out) if n.endswith(".yade.gz")][0]], left
+    return r
+
+
+@pytest.mark.parametrize("stage", ["scene_written:2", "scene_renamed:2", "state_written:3", "committed:1"])
+def test_kill_during_checkpoint_write(tmp_path, reference, stage):
+    """Killed at each stage of a checkpoint: new scene file written but not renamed, renamed but
+    the state not committed, state written but not renamed, committed but the old pair not yet
+    removed."""
+    out = tmp_path / "run"
+    r = run_scene("block", out, *WORDS, env={"GLACIER_KILL_AT": stage})
+    assert r.rc == -signal.SIGKILL, r.stderr
+    assert (out / "manifest.json").exists()
+    resume_and_compare(out, reference)
+
+
+def _start(out, *extra):
+    env = dict(os.environ, CI="1", OMP_NUM_THREADS="1")
+    return subprocess.Popen([PY, os.path.join(ROOT, "yade_scripts", "block.py"), f"out={out}", *WORDS, *extra],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT)
+
+
+def _kill_when(proc, ready, delay, timeout=120):
+    t0 = time.time()
+    while not ready():
+        assert proc.poll() is None, "the run ended before it could be killed"
+        assert time.time() - t0 < timeout
+        time.sleep(0.005)
+    time.sleep(delay)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+
+
+def _committed(out):
+    try:
+        return (out / "checkpoint.json").stat().st_mtime_ns
+    except FileNotFoundError:
+        return None
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.13, 0.37])
+def test_kill_at_arbitrary_moments(tmp_path, reference, delay):
+    """SIGKILL from outside at wall-clock moments after the first checkpoint, again during the
+    resumed run (after it committed a checkpoint of its own), then a final resume."""
+    out = tmp_path / "run"
+    proc = _start(out)
+    _kill_when(proc, lambda: _committed(out) is not None, delay)
+    first = _committed(out)
+    proc = _start(out, "restart=1")
+    _kill_when(proc, lambda: _committed(out) != first, delay)
+    resume_and_compare(out, reference)
+
+
+def test_kill_before_the_first_checkpoint(tmp_path, reference):
+    """Killed before any checkpoint: restart=1 starts again from t = 0 (and says so)."""
+    out = tmp_path / "run"
+    proc = _start(out)
+    _kill_when(proc, lambda: (out / "timeseries.csv").exists(), 0.0)
+    assert not (out / "checkpoint.json").exists()
+    r = run_scene("block", out, *WORDS, "restart=1")
+    assert r.rc == 0 and "starting from t=0" in r.stderr, r.stderr
+    for f in OUTPUTS:
+        assert r.read(f) == reference.read(f), f
+
+
+def test_restart_needs_no_manifest_info(tmp_path, reference):
+    """The checkpoint is self-sufficient: a resume works with the manifest of the killed run still
+    'running' (it lacks the derived info that the old restart read from a completed manifest)."""
+    out = tmp_path / "run"
+    r = run_scene("block", out, *WORDS, env={"GLACIER_KILL_AT": "committed:2"})
+    assert r.rc == -signal.SIGKILL
+    assert r.manifest["status"] == "running"
+    resume_and_compare(out, reference)
