@@ -85,20 +85,13 @@ def _truncate_lines(path, n):
 
 
 def _fsync(path):
+    """Flush a file's (or a folder's entries') data to disk, if it exists."""
     if os.path.exists(path):
         fd = os.open(path, os.O_RDONLY)
         try:
             os.fsync(fd)
         finally:
             os.close(fd)
-
-
-def _fsync_dir(path):
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
 
 
 class Unstable(Exception):
@@ -405,7 +398,7 @@ class Runner:
             os.fsync(f.fileno())
         self._fault("state_written")
         os.replace(path + ".tmp", path)
-        _fsync_dir(self.out)
+        _fsync(self.out)
         self._fault("committed")
         old, self._ck_file = getattr(self, "_ck_file", None), name
         if old and old != name and os.path.exists(os.path.join(self.out, old)):
