@@ -60,7 +60,8 @@ def _kill_when(proc, ready, delay, timeout=120):
         assert time.time() - t0 < timeout
         time.sleep(0.005)
     time.sleep(delay)
-    proc.send_signal(signal.SIGKILL)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGKILL)
     proc.wait()
 
 
@@ -81,6 +82,10 @@ def test_kill_at_arbitrary_moments(tmp_path, reference, delay):
     first = _committed(out)
     proc = _start(out, "restart=1")
     _kill_when(proc, lambda: _committed(out) != first, delay)
+    if proc.returncode == 0:      # a fast machine finished before the kill: nothing left to resume
+        for f in OUTPUTS:
+            assert (out / f).read_bytes() == reference.read(f), f
+        return
     resume_and_compare(out, reference)
 
 
