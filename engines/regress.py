@@ -145,7 +145,7 @@ def compare(gold, cases, results, update):
 
 def measure_spread(gold, cases, jobs, runs):
     """Rerun each case with dt moved by a few ulps; classify and set tolerances."""
-    ulps = ULPS[:runs] if runs <= len(ULPS) else ULPS
+    ulps = ULPS[:runs]
     with ThreadPoolExecutor(jobs) as ex:
         base = list(ex.map(run_case, cases))
     jobs_list = []
@@ -212,6 +212,9 @@ def parse_options(argv):
         raise ParamError("kernel", "must be one of " + ", ".join(KERNELS))
     if opts.get("jobs", 2) < 1 or opts.get("runs", 6) < 1:
         raise ParamError("jobs" if opts.get("jobs", 2) < 1 else "runs", "must be at least 1")
+    for k in ("spread", "update"):
+        if opts.get(k) and opts.get("kernel", "native") != "native":
+            raise ParamError(k, "golden values are written from the native kernels only")
     return opts
 
 
@@ -226,9 +229,6 @@ def main(argv):
         gold = json.load(f)
     cases = [c for c in gold["cases"] if c.get("fast") or not opts.get("fast")]
     if opts.get("spread"):
-        if kernel != "native":
-            print("error: option 'spread': measured with the native kernels only", file=sys.stderr)
-            return 2
         for line in measure_spread(gold, cases, jobs, opts.get("runs", 6)):
             print(line)
         gold["produced_with"] = kernel_report(kernel)
@@ -249,9 +249,6 @@ def main(argv):
         print("| " + " | ".join(row) + " |")
     print(f"{sum(1 for r in rows if r[-1] == 'pass')} passed, {bad} failed")
     if opts.get("update"):
-        if kernel != "native":
-            print("error: option 'update': golden values are written from the native kernels only", file=sys.stderr)
-            return 2
         gold["produced_with"] = now
         with open(GOLDEN, "w") as f:
             json.dump(gold, f, indent=1)

@@ -50,24 +50,26 @@ SNAPSHOT_NAME = re.compile(r"snapshots\.csv(\.tmp)?|\d{4}_(particles|bonds)\.csv
 RESTART_FREE = ("t_end", "restart", "checkpoint_every", "snapshots", "out")
 
 
+def _read_json(path):
+    """The JSON object in ``path``, or None if it is missing, torn or not an object."""
+    try:
+        with open(path) as f:
+            obj = json.load(f)
+    except (OSError, ValueError):
+        return None
+    return obj if isinstance(obj, dict) else None
+
+
 def is_project_run(out):
     """True if ``out`` holds a manifest written by this project's runner."""
-    try:
-        with open(os.path.join(out, "manifest.json")) as f:
-            m = json.load(f)
-    except (OSError, ValueError):
-        return False
-    return isinstance(m, dict) and {"scene", "status", "parameters"} <= set(m)
+    m = _read_json(os.path.join(out, "manifest.json"))
+    return m is not None and {"scene", "status", "parameters"} <= set(m)
 
 
 def read_checkpoint(out):
     """The committed checkpoint state of ``out``, or None if there is none whole."""
-    try:
-        with open(os.path.join(out, "checkpoint.json")) as f:
-            st = json.load(f)
-    except (OSError, ValueError):
-        return None
-    if "scene_file" not in st or not os.path.isfile(os.path.join(out, st["scene_file"])):
+    st = _read_json(os.path.join(out, "checkpoint.json"))
+    if st is None or "scene_file" not in st or not os.path.isfile(os.path.join(out, st["scene_file"])):
         return None
     return st
 
