@@ -5,6 +5,8 @@ export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
 DEB     := yade python3-numpy python3-scipy python3-matplotlib python3-pandas python3-pytest python3-dolfin
 STAMP   := build/.setup-done
+# the project files a script uses (itself and every project module it imports, transitively)
+deps     = $(shell $(PY) -m engines.run.deps $(1))
 FIG     := figures
 RUNS    := runs
 
@@ -46,38 +48,38 @@ figures: verification glen creep-k fig2 fig3a fig4 fig5 fig6 fig7 fig3b
 
 verification: $(FIG)/verification_elastic_brittle.png
 
-$(RUNS)/verify/pull/summary.json: engines/*.py yade_scripts/tension.py | setup
+$(RUNS)/verify/pull/summary.json: $(call deps,yade_scripts/tension.py) data/calibration.json | setup
 	CI=1 $(PY) yade_scripts/tension.py out=$(RUNS)/verify/pull load=pull t_end=1.5 strain_rate=1e-3 local_damping=0.2 record_every=0.002
-$(RUNS)/verify/static/summary.json: engines/*.py yade_scripts/tension.py | setup
+$(RUNS)/verify/static/summary.json: $(call deps,yade_scripts/tension.py) data/calibration.json | setup
 	CI=1 $(PY) yade_scripts/tension.py out=$(RUNS)/verify/static snapshots=[0]
-$(RUNS)/verify/cantilever/summary.json: engines/*.py yade_scripts/cantilever.py | setup
+$(RUNS)/verify/cantilever/summary.json: $(call deps,yade_scripts/cantilever.py) data/calibration.json | setup
 	CI=1 $(PY) yade_scripts/cantilever.py out=$(RUNS)/verify/cantilever snapshots=[0]
-$(RUNS)/verify/vibration/summary.json: engines/*.py yade_scripts/vibration.py | setup
+$(RUNS)/verify/vibration/summary.json: $(call deps,yade_scripts/vibration.py) data/calibration.json | setup
 	CI=1 $(PY) yade_scripts/vibration.py out=$(RUNS)/verify/vibration dt=2.4e-4 t_end=2.4 record_every=0.0005
 
-$(FIG)/verification_elastic_brittle.png: analysis/plot_verification.py $(RUNS)/verify/pull/summary.json \
+$(FIG)/verification_elastic_brittle.png: $(call deps,analysis/plot_verification.py) $(RUNS)/verify/pull/summary.json \
 		$(RUNS)/verify/static/summary.json $(RUNS)/verify/cantilever/summary.json $(RUNS)/verify/vibration/summary.json
 	$(PY) analysis/plot_verification.py $(RUNS)/verify $@
 
-# Glen's law: yade-batch table run through python3 (engines/batch.py), then the fit
+# Glen's law: yade-batch table run through python3 (engines/run/batch.py), then the fit
 GLEN_RUNS = $(shell sed -n "s/^\(glen[23]d_[^ ]*\) .*/runs\/glen\/\1/p" data/glen_creep.table)
 glen: $(FIG)/glen_law.png
-$(RUNS)/glen/.done: engines/*.py yade_scripts/glen_creep.py data/glen_creep.table data/calibration.json | setup
-	$(PY) -m engines.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2
+$(RUNS)/glen/.done: $(call deps,yade_scripts/glen_creep.py engines/run/batch.py) data/glen_creep.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2
 	touch $@
-$(FIG)/glen_law.png: $(RUNS)/glen/.done analysis/glen_fit.py
+$(FIG)/glen_law.png: $(RUNS)/glen/.done $(call deps,analysis/glen_fit.py)
 	$(PY) analysis/glen_fit.py out=$(RUNS)/glen/fit.json fig=$@ $(GLEN_RUNS)
 
 calibrate-creep: setup
-	$(PY) -m engines.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2 creep_mode=raw 'out=runs/glen_raw/{description}'
+	$(PY) -m engines.run.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2 creep_mode=raw 'out=runs/glen_raw/{description}'
 	$(PY) analysis/glen_fit.py calibrate=1 $(patsubst runs/glen/%,runs/glen_raw/%,$(GLEN_RUNS))
 
 CREEPK_RUNS = $(shell sed -n "s/^\(k[0-9]*\) .*/runs\/creep_k\/\1/p" data/creep_k.table)
 creep-k: $(FIG)/creep_K_study.png
-$(RUNS)/creep_k/.done: engines/*.py yade_scripts/glen_creep.py data/creep_k.table data/calibration.json | setup
-	$(PY) -m engines.batch data/creep_k.table yade_scripts/glen_creep.py jobs=1
+$(RUNS)/creep_k/.done: $(call deps,yade_scripts/glen_creep.py engines/run/batch.py) data/creep_k.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/creep_k.table yade_scripts/glen_creep.py jobs=1
 	touch $@
-$(FIG)/creep_K_study.png: $(RUNS)/creep_k/.done analysis/creep_k_plot.py
+$(FIG)/creep_K_study.png: $(RUNS)/creep_k/.done $(call deps,analysis/creep_k_plot.py)
 	$(PY) analysis/creep_k_plot.py out=$(RUNS)/creep_k/k_study.csv fig=$@ $(CREEPK_RUNS)
 
 # ---------------------------------------------------------------- Figs. 2 and 3A: calving (issue 4)
@@ -88,12 +90,12 @@ CALVING_RUNS := $(RUNS)/calving/seed1 $(RUNS)/calving/seed2 $(RUNS)/calving/seed
 .PHONY: fig2 fig3a
 fig2: $(FIG)/fig2_calving.png
 fig3a: $(FIG)/fig3a_fragments.png
-$(RUNS)/calving/.done: engines/*.py yade_scripts/calving.py data/calving.table | setup
-	$(PY) -m engines.batch data/calving.table yade_scripts/calving.py jobs=2
+$(RUNS)/calving/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/calving.table yade_scripts/calving.py jobs=2
 	touch $@
-$(FIG)/fig2_calving.png: $(RUNS)/calving/.done analysis/calving_figures.py
+$(FIG)/fig2_calving.png: $(RUNS)/calving/.done $(call deps,analysis/calving_figures.py)
 	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,40 $(RUNS)/calving/seed1
-$(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done analysis/calving_figures.py analysis/fragments.py analysis/powerlaw_fit.py
+$(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done $(call deps,analysis/calving_figures.py)
 	$(PY) analysis/calving_figures.py fig3a=$@ table=$(RUNS)/calving/fits.md $(CALVING_RUNS)
 
 # ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
@@ -106,32 +108,32 @@ $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done analysis/calving_figures.py an
 FIG4_RUN := $(RUNS)/fig4/particles
 .PHONY: fig4
 fig4: $(FIG)/fig4_spreading.png
-$(FIG4_RUN)/manifest.json: engines/*.py yade_scripts/spreading.py data/calibration.json | setup
+$(FIG4_RUN)/manifest.json: $(call deps,yade_scripts/spreading.py) data/calibration.json | setup
 	$(PY) yade_scripts/spreading.py out=$(FIG4_RUN) || test $$? -eq 3
-$(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json analysis/spreading_compare.py analysis/stokes_spreading.py
+$(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spreading_compare.py analysis/stokes_spreading.py)
 	$(PY) analysis/spreading_compare.py run=$(FIG4_RUN) out=$(RUNS)/fig4 fig=$@
 
 # ---------------------------------------------------------------- studies
 bench: setup
-	$(PY) -m engines.bench
+	$(PY) -m yade_scripts.studies.bench
 
 # make regress kernel=haswell: the same cases under another CPU's kernels (native, haswell, sandybridge)
 regress: setup
-	$(PY) -m engines.regress jobs=2 $(if $(kernel),kernel=$(kernel))
+	$(PY) -m yade_scripts.studies.regress jobs=2 $(if $(kernel),kernel=$(kernel))
 
 regress-update: setup
-	$(PY) -m engines.regress jobs=2 update=1
+	$(PY) -m yade_scripts.studies.regress jobs=2 update=1
 
 # every case again with dt moved by -3..+3 ulp: classifies each golden as deterministic or chaotic and sets
 # the chaotic ones' tolerances to 3 x the largest deviation measured (writes data/golden.json; ~15 min)
 regress-spread: setup
-	$(PY) -m engines.regress jobs=2 spread=1
+	$(PY) -m yade_scripts.studies.regress jobs=2 spread=1
 
 stability: setup
-	$(PY) -m engines.stability out=report jobs=2
+	$(PY) -m yade_scripts.studies.stability out=report jobs=2
 
 calibrate: setup
-	$(PY) -m engines.calibrate
+	$(PY) -m yade_scripts.studies.calibrate
 
 clean:
 	rm -rf build $(RUNS)
@@ -144,7 +146,7 @@ clean:
 # revision measured which entry).
 .PHONY: report
 report: setup
-	$(PY) -m engines.report out=report $(if $(quick),quick=$(quick)) $(if $(jobs),jobs=$(jobs)) \
+	$(PY) -m yade_scripts.studies.report out=report $(if $(quick),quick=$(quick)) $(if $(jobs),jobs=$(jobs)) \
 	  $(if $(render),render=$(render)) $(if $(only),only=$(only))
 
 # ---------------------------------------------------------------- slope and surge (issue 5)
@@ -162,20 +164,34 @@ SLOPE_DIR_paper := $(RUNS)/slope_paper
 SLOPE_ARGS_paper := a=1 'out=$(RUNS)/slope_paper/{description}'
 SLOPE_DIR := $(SLOPE_DIR_$(SLOPE_FIDELITY))
 SLOPE_PLOT = $(PY) analysis/slope_plots.py $(SLOPE_DIR) figdir=$(FIG)
+SLOPE_PLOT_DEPS := $(call deps,analysis/slope_plots.py)
 .PHONY: fig5 fig6 fig7 fig3b slope-sweep
 slope-sweep: $(SLOPE_DIR)/.done
-$(SLOPE_DIR)/.done: engines/*.py yade_scripts/slope.py data/slope_anchors.table data/calibration.json | setup
-	-$(PY) -m engines.batch data/slope_anchors.table yade_scripts/slope.py jobs=2 $(SLOPE_ARGS_$(SLOPE_FIDELITY))
+$(SLOPE_DIR)/.done: $(call deps,yade_scripts/slope.py engines/run/batch.py) data/slope_anchors.table data/calibration.json | setup
+	-$(PY) -m engines.run.batch data/slope_anchors.table yade_scripts/slope.py jobs=2 $(SLOPE_ARGS_$(SLOPE_FIDELITY))
 	touch $@
 fig5: $(FIG)/fig5_surge.png
 fig6: $(FIG)/fig6_quiescent.png
 fig7: $(FIG)/fig7_kinetic_energy.png
 fig3b: $(FIG)/fig3b_surge_fragments.png
-$(FIG)/fig5_surge.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+$(FIG)/fig5_surge.png: $(SLOPE_DIR)/.done $(SLOPE_PLOT_DEPS)
 	$(SLOPE_PLOT) only=fig5
-$(FIG)/fig6_quiescent.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+$(FIG)/fig6_quiescent.png: $(SLOPE_DIR)/.done $(SLOPE_PLOT_DEPS)
 	$(SLOPE_PLOT) only=fig6
-$(FIG)/fig7_kinetic_energy.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+$(FIG)/fig7_kinetic_energy.png: $(SLOPE_DIR)/.done $(SLOPE_PLOT_DEPS)
 	$(SLOPE_PLOT) only=fig7
-$(FIG)/fig3b_surge_fragments.png: $(SLOPE_DIR)/.done analysis/slope_plots.py analysis/slope_classify.py
+$(FIG)/fig3b_surge_fragments.png: $(SLOPE_DIR)/.done $(SLOPE_PLOT_DEPS)
 	$(SLOPE_PLOT) only=fig3b
+
+# ---- results page (README status, report/results.md)
+# make results: report/results.md, the README's status block and docs/parameters.md from the outputs of
+# make figures in runs/ (and report/stability.csv, report/report_*.csv where present); no YADE, ~2 s.
+# The prerequisites are the figures whose rules write the run folders and tables it reads; make figures does
+# not depend on it.
+.PHONY: results
+results: $(FIG)/verification_elastic_brittle.png $(FIG)/glen_law.png $(FIG)/creep_K_study.png \
+		$(FIG)/fig3a_fragments.png $(FIG)/fig4_spreading.png $(FIG)/fig3b_surge_fragments.png \
+		$(FIG)/fig7_kinetic_energy.png analysis/results_page.py
+	$(PY) analysis/results_page.py runs=$(RUNS) report=report out=report/results.md readme=README.md \
+	  params=docs/parameters.md
+# ---- end of results page

@@ -17,6 +17,7 @@ import sys
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
 
 
 def load_runs(dirs):
@@ -118,17 +119,15 @@ def main(argv):
     if "fig" in opts:
         plot(groups, groups_fit, opts["fig"])
     if opts.get("calibrate") in ("1", "true"):
-        path = os.path.join(ROOT, "data", "calibration.json")
-        with open(path) as fh:
-            cal = json.load(fh)
+        from engines.model import calibration
+        creep = dict(calibration.load().get("creep", {}))
         for dim, f in groups_fit.items():
             if any(r["mode"] != "raw" for r in f["runs"]):
                 raise SystemExit("error: parameter 'calibrate': needs runs with creep_mode=raw")
-            cal.setdefault("creep", {})[f"{dim}d"] = {
+            creep[f"{dim}d"] = {
                 "c": f["c_measured"], "source": "make calibrate-creep: " + ", ".join(
                     f"tau={r['tau']:.3g} Pa c={r['rate'] / r['tau'] ** 3 / r['A_raw']:.3f}" for r in f["runs"])}
-        with open(path, "w") as fh:
-            json.dump(cal, fh, indent=1)
+        calibration.update("creep", creep)
     return 0
 
 

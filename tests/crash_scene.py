@@ -6,9 +6,9 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines import params, scene  # noqa: E402
+from engines.run import params, scene  # noqa: E402
 
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV, Lx=6.0, Lz=6.0, t_end=0.05)
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV, Lx=6.0, Lz=6.0, t_end=0.05)
 
 
 class Broken:
@@ -30,4 +30,5 @@ class Broken:
 
 
 if __name__ == "__main__":
-    scene.main("crash", TABLE, compose=lambda sim: sim.add_engine(Broken()))
+    scene.main("crash", TABLE, lambda sim: [sim.block.resetter, sim.block.collider, sim.block.interactions,
+                                            sim.block.newton, sim.py_engine(Broken())])

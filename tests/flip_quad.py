@@ -15,7 +15,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from engines import yade_env  # noqa: E402
+from engines.yade import env as yade_env  # noqa: E402
 
 yade_env.load(1)
 from yade import O, utils  # noqa: E402
@@ -23,8 +23,8 @@ from yade.wrapper import (CohFrictMat, ForceResetter, InsertionSortCollider, Bo1
                           InteractionLoop, Ig2_Sphere_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
                           Law2_ScGeom6D_CohFrictPhys_CohesionMoment, NewtonIntegrator)
 
-from engines import creep  # noqa: E402
-from engines.ice import ICE_LABEL  # noqa: E402
+from engines.yade import creep  # noqa: E402
+from engines.yade.block import ICE_LABEL  # noqa: E402
 
 R, E, rho, sig = 0.5, 1e9, 900.0, 1e6
 mat = CohFrictMat(young=E, poisson=0.3, density=rho, frictionAngle=0.5, normalCohesion=sig, shearCohesion=sig,

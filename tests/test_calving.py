@@ -6,7 +6,6 @@ README "Known limits"); the checks are outside the code's own numbers: mass is
 conserved (no particle lost), the fragments partition the particles, and the
 figure script writes both figures and one table row per seed and stage.
 """
-import json
 import os
 import subprocess
 

@@ -1,13 +1,11 @@
-"""design.md section 4: bad input never runs, determinism, restart, failure marking."""
+"""The run contract: bad input never runs, determinism, restart, failure marking."""
 import json
-import math
 import os
 
-import numpy as np
 import pandas as pd
 import pytest
 
-from engines import params as P
+from engines.run import params as P
 
 BAD = [
     (["E=-1"], "E"),
@@ -135,24 +133,24 @@ def test_param_types_and_ranges():
 def test_domain_has_no_free_fall_allowance_on_a_floor():
     """A long run on a floor keeps a tight domain and energy bound (a free-fall
     allowance of g t^2/2 would let an exploding run of an hour pass as complete)."""
-    from engines import scene
-    table = P.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["water"] + scene.WATER)
+    from engines.run.setup import Setup
+    table = P.select(P.RUN + P.BLOCK + P.ICE + P.ENV + ["water"] + P.WATER)
     vals, _ = P.parse(table, ["t_end=2000", "Lx=6", "Lz=6"])
-    lo, hi, extent = scene.Setup(vals).domain()
+    lo, hi, extent = Setup(vals).domain()
     assert extent < 100 and lo[2] > -3.0
     vals, _ = P.parse(table, ["t_end=10", "Lx=6", "Lz=6", "floor=none"])
-    lo, hi, extent = scene.Setup(vals).domain()
+    lo, hi, extent = Setup(vals).domain()
     assert lo[2] < -0.5 * 9.81 * 10 ** 2
 
 
 def test_domain_reaches_the_end_of_a_slope_bed():
     """Slope debris runs out over the bed: a 3 km bed keeps it inside the domain (with only
     the block's 5 sizes, 30 s runs were stopped as unstable at 26.8 s)."""
-    from engines import scene
-    table = P.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["bed_length"])
+    from engines.run.setup import Setup
+    table = P.select(P.RUN + P.BLOCK + P.ICE + P.ENV + ["bed_length"])
     for bed, reach in ((3000.0, 3000.0), (100.0, 5 * 20.0)):
         vals, _ = P.parse(table, ["Lx=20", "Lz=10", "a=2", f"bed_length={bed}"])
-        setup = scene.Setup(vals)
+        setup = Setup(vals)
         lo, hi, _ = setup.domain()
         assert hi[0] >= setup.packing.pos[:, 0].min() + reach
 

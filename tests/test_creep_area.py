@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from engines.creep import Creep
+from engines.yade.creep import Creep
 
 A = 1.0
 

@@ -13,7 +13,7 @@ import subprocess
 import numpy as np
 
 from conftest import PY, ROOT
-from engines.creep import Creep
+from engines.yade.creep import Creep
 
 A0 = math.sqrt(3.0) / 4.0          # reference triangle area of the a = 1 lattice
 
@@ -66,7 +66,7 @@ def test_flip_keeps_the_quadrilaterals_area_ratio():
 def test_with_flips_one_melt_moves_a_rest_length_by_at_most_the_bound():
     """With flips on, keep_area's correction per melt is clipped to AREA_STEP_MAX (the Fig. 4
     block went unstable at 4.0-4.8 yr without the bound: README)."""
-    from engines.creep import AREA_STEP_MAX
+    from engines.yade.creep import AREA_STEP_MAX
     pos = np.array([(0.0, 0.0), (1.5, 0.0), (0.5, 0.7), (0.9, -0.5)])
     ij = np.array([(0, 1), (0, 2), (1, 2), (0, 3), (1, 3)])
     L = 0.9 * np.linalg.norm(pos[ij[:, 1]] - pos[ij[:, 0]], axis=1)     # rest area 19 % short

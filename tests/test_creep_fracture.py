@@ -12,7 +12,6 @@ import os
 import subprocess
 
 import pandas as pd
-import pytest
 
 from conftest import PY, ROOT
 

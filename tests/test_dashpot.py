@@ -7,7 +7,6 @@ by the normal springs (about 0.97 for the longitudinal mode of this lattice, who
 shear springs are 1/13 as stiff); pairwise equal and opposite forces keep the
 total momentum.  Local damping is off in these runs.
 """
-import json
 
 import numpy as np
 import pandas as pd

@@ -15,10 +15,11 @@ import pytest
 
 from conftest import PY, ROOT
 
-from engines import params as P
-from engines import scene as S
+from engines.run import params as P
+from engines.run import scene as S
 
-SCENES = sorted(os.path.splitext(os.path.basename(f))[0] for f in glob.glob(os.path.join(ROOT, "yade_scripts", "*.py")))
+SCENES = sorted(os.path.splitext(os.path.basename(f))[0] for f in glob.glob(os.path.join(ROOT, "yade_scripts", "*.py"))
+                if not os.path.basename(f).startswith("_"))
 FUZZ = ["nan", "inf", "-inf", "1e9999", "1e300", "-1e300", "1000000000000000000", "0", "-1", "1.5", "abc", "",
         "[1, nan]", "[1, 'a']", "[1, -1e300]", "True", "None", "{}"]
 

@@ -55,7 +55,7 @@ def test_cryostatic_interior_starts_in_equilibrium(scene_runner, dim, water):
 
 @pytest.mark.parametrize("m", [2.0, 3.0, 8.0])
 def test_weibull_strength_factors_match_the_distribution(m):
-    from engines.ice import weibull_factors
+    from engines.model.ice import weibull_factors
     w = weibull_factors(200000, m, seed=3)
     cv = math.sqrt(math.gamma(1 + 2 / m) / math.gamma(1 + 1 / m) ** 2 - 1)   # Weibull moments
     assert abs(w.mean() - 1) < 0.01

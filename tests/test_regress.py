@@ -41,7 +41,7 @@ def test_kernel_settings_differ_here():
     """The sandybridge setting really changes the BLAS kernels on this machine (else the test above
     would prove nothing): the dense eigenvalue behind the stable dt differs in its last bits, or at
     least OpenBLAS reports another core."""
-    from engines import regress
+    from yade_scripts.studies import regress
     native, other = regress.kernel_report("native"), regress.kernel_report("sandybridge")
     assert native["openblas_core"] and other["openblas_core"] == "Sandybridge"
     assert native["openblas_core"] != other["openblas_core"] or native["numpy_simd"] != other["numpy_simd"]
@@ -56,7 +56,7 @@ def test_automatic_dt_drops_the_kernel_dependent_bits():
     """The two stable dts the AVX-512 and the AVX2 machine computed for the same 3D block (the
     issue's numbers) give one dt; rounding is downwards (never above the stable fraction) and keeps
     3 significant digits."""
-    from engines.scene import round_down
+    from engines.run.setup import round_down
     avx512, avx2 = 0.00021292449454543452, 0.00021292449454544347
     assert avx512 != avx2 and round_down(avx512) == round_down(avx2) == 0.000212
     for x in (1.0, 9.999e-5, 2.13e-4, 0.3 * 0.0007920789858021876):

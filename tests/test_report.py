@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from engines import report as R
+from yade_scripts.studies import report as R
 
 
 def row(knob, value, err, wall, sigma=None, status="complete"):

@@ -4,7 +4,7 @@ import pandas as pd
 import pytest
 
 from analysis import slope_classify
-from engines import bed
+from engines.model import bed
 
 TILT = np.pi / 10
 G = 9.81
@@ -63,7 +63,7 @@ def test_overburden_total_force(scene_runner):
 
 
 def test_overburden_forces_integrate_exactly():
-    from engines import lattice
+    from engines.model import lattice
     pk = lattice.build_packing((200.0, 1.0, 50.0), 2.5, 2)
     ids, fx = bed.overburden_forces(pk.pos, pk.a, 0.0, pk.size[2], pk.size[1], 917.0, G * np.cos(TILT))
     assert len(ids) == len(np.unique(np.round(pk.pos[:, 2], 6)))

@@ -1,6 +1,5 @@
 """The Fig. 4 comparison pipeline (analysis/spreading_compare.py): outline metrics against
 known outlines, and a small particle spreading run (mass, symmetry, the whole pipeline)."""
-import json
 import os
 
 import numpy as np

@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from engines import stability
+from yade_scripts.studies import stability
 
 R = 0.5          # particle radius of the synthetic runs [m]
 M = 1000.0       # particle mass [kg]

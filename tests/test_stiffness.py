@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from engines import lattice, material, stiffness
+from engines.model import lattice, material, stiffness
 
 
 def test_two_mass_spring_frequency():

@@ -3,7 +3,7 @@
 Run:  /usr/bin/python3 yade_scripts/block.py key=value ...
       yade -n -x yade_scripts/block.py key=value ...
       yade-batch data/block.table yade_scripts/block.py
-Parameters: README "Parameters" (engines/params.py holds each definition).
+Parameters: docs/parameters.md (engines/run/params.py holds each definition).
 """
 import os
 import sys
@@ -12,17 +12,15 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines import params, scene  # noqa: E402
+from engines.run import params, scene  # noqa: E402
+from engines.yade import creep, water  # noqa: E402
 
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["creep"] + scene.CREEP +
-                      ["water"] + scene.WATER, Lx=10.0, Lz=10.0, t_end=1.0)
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["creep"] + params.CREEP +
+                      ["water"] + params.WATER, Lx=10.0, Lz=10.0, t_end=1.0)
 
 
-def compose(sim):
-    if sim.vals["creep"]:
-        scene.add_creep(sim)
+def build(sim):
     if sim.vals["water"]:
-        scene.add_water(sim)
         # the represented bottom face: mean height of the initial bottom layer minus half a layer
         # spacing (robust to the small tilt a floating block may rock with)
         pk = sim.setup.packing
@@ -30,6 +28,19 @@ def compose(sim):
         layer = np.where(z0 < z0.min() + 0.25 * pk.a)[0]
         half = 0.5 * pk.size[2] / len(np.unique(np.round(z0 / (0.25 * pk.a))))
         sim.runner.measures.append(lambda: {"bottom": float(sim.runner.positions()[layer, 2].mean() - half)})
+
+
+def engines(sim):
+    """YADE's engine list, in the order it runs every step."""
+    b = sim.block                # the block's engines (engines/yade/block.py)
+    return [
+        b.resetter,              # ForceResetter
+        b.collider,              # InsertionSortCollider: spheres and floor boxes
+        b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
+        creep.engine(sim) if sim.vals["creep"] else None,   # PyRunner every melt_period steps: Glen creep
+        water.engine(sim) if sim.vals["water"] else None,   # PyRunner every water_period steps: buoyancy, drag
+    ]
 
 
 def summarize(sim):
@@ -52,4 +63,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    scene.main("block", TABLE, compose=compose, summarize=summarize)
+    scene.main("block", TABLE, engines, build=build, summarize=summarize)

@@ -12,18 +12,20 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines import loading, params, scene  # noqa: E402
+from engines.model import strain  # noqa: E402
+from engines.run import params, scene  # noqa: E402
+from engines.yade import loading  # noqa: E402
 
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["tip_force", "clamp"],
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["tip_force", "clamp"],
                       Lx=32.0, Lz=6.0, Ly=4.0, floor="none", g=0.0, t_end=1.5, local_damping=0.7)
 
 
-def compose(sim):
+def build(sim):
     v, O, pk = sim.vals, sim.O, sim.setup.packing
     x = pk.pos[:, 0]
     clamped = np.where(x < x.min() + v["clamp"])[0]
     loading.block_dofs(O, clamped, "xyzXYZ", pk.dim)
-    tip = loading.face(pk.pos, pk.a, "right")
+    tip = strain.face(pk.pos, pk.a, "right")
     loading.set_perm_force(O, tip, (0, 0, -v["tip_force"]))
     # clamp face: mean of the outermost clamped particle of each row
     rows = np.round(pk.pos[clamped][:, 1:] / (0.25 * pk.a)).astype(int)
@@ -32,6 +34,17 @@ def compose(sim):
         faces[r] = max(faces.get(r, -np.inf), x[k])
     sim.x_clamp = float(np.mean(list(faces.values()))) + 0.5 * pk.a
     sim.tip, sim.pos0 = tip, pk.pos.copy()
+
+
+def engines(sim):
+    """YADE's engine list, in the order it runs every step."""
+    b = sim.block                # the block's engines (engines/yade/block.py)
+    return [
+        b.resetter,              # ForceResetter
+        b.collider,              # InsertionSortCollider: spheres and floor boxes
+        b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
+    ]
 
 
 def summarize(sim):
@@ -53,4 +66,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    scene.main("cantilever", TABLE, compose=compose, summarize=summarize)
+    scene.main("cantilever", TABLE, engines, build=build, summarize=summarize)

@@ -22,9 +22,11 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines import loading, params, scene  # noqa: E402
+from engines.model import strain  # noqa: E402
+from engines.run import params, scene  # noqa: E402
+from engines.yade import creep, loading  # noqa: E402
 
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + scene.CREEP + ["stress"],
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress"],
                       Lx=16.0, Lz=16.0, Ly=8.0, floor="frictionless", g=0.0, t_end=20.0, A=2e-20)
 
 
@@ -35,11 +37,11 @@ def strains(sim):
     out = {}
     for ax, name in ((0, "eps_xx"), (2, "eps_zz")) + (((1, "eps_yy"),) if pk.dim == 3 else ()):
         m = sim.core
-        out[name] = loading.slope(sim.pos0[:, ax], u[:, ax], m)
+        out[name] = strain.slope(sim.pos0[:, ax], u[:, ax], m)
     return out
 
 
-def compose(sim):
+def build(sim):
     v, O, pk = sim.vals, sim.O, sim.setup.packing
     sim.pos0 = pk.pos.copy()
     z = pk.pos[:, 2]
@@ -55,8 +57,19 @@ def compose(sim):
     core &= np.abs(z - c[2]) <= 0.6 * h[2] + 1e-9
     sim.core = core
     sim.top, sim.area = top, area
-    scene.add_creep(sim)
     sim.runner.measures.append(lambda: strains(sim))
+
+
+def engines(sim):
+    """YADE's engine list, in the order it runs every step."""
+    b = sim.block                # the block's engines (engines/yade/block.py)
+    return [
+        b.resetter,              # ForceResetter
+        b.collider,              # InsertionSortCollider: spheres and floor boxes
+        b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
+        creep.engine(sim),       # PyRunner every melt_period steps: melting and refreezing (Glen creep)
+    ]
 
 
 def steady_rate(t, e, blocks=5):
@@ -104,4 +117,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    scene.main("glen_creep", TABLE, compose=compose, summarize=summarize)
+    scene.main("glen_creep", TABLE, engines, build=build, summarize=summarize)

@@ -1,33 +1,23 @@
 """The paper's Figs. 5-7: a 200 m x 50 m ice block on an 18 deg (pi/10) slope.
 
 Slope frame: gravity tilted by ``tilt`` from -z towards +x over a horizontal bed,
-+x downslope.  The bed (engines/bed.py) is frictionless (``floor_friction``, 0)
++x downslope.  The bed (engines/yade/bed.py) is frictionless (``floor_friction``, 0)
 except on anchors (``anchor_friction``, high): the top ``anchor_top`` metres of the
 base, and ``anchor_fraction`` of the lower base in ``anchor_count`` equal patches
 (the one swept parameter, data/slope_anchors.table), plus any ``anchors`` intervals.
 The upper vertical edge carries the overburden of an upstream slab of the same
 thickness, rho g cos(tilt) depth (permanent forces).  Creep on, A = 5e-19 (about
-1e5 x real ice): physical time = simulated time x A / A_phys.
-
-Damping: YADE local damping D = 0.1 at every resolution (``local_damping``), not the
-C' mapping the other scenes use.  Mapping the paper's C' = 1e5 N s/m by a collision's
-restitution gives a D that falls with the particle size (0.27 at a = 1 m, 0.044 at
-2.5 m), and the slope's classes follow D, not C': measured at a = 2.5 m, seed 1,
-with only the top 50 m anchored (f = 0) and fully anchored (f = 1), the paper's Figs.
-5 and 6 (f = 0 surges, f = 1 stays quiescent) hold for D = 0.07 and 0.1; at 0.044 the
-anchored block switches to a surge, from 0.15 the free one no longer surges from the
-start, and at 0.27 neither moves.  0.1 is the middle of that window (a calibration
-against the paper's result, README "Slope and surge").
+1e5 x real ice): physical time = simulated time x A / A_phys.  Damping: YADE local
+damping D = 0.1 at every resolution (``local_damping``), a calibration against the
+paper's Figs. 5 and 6 (docs/scene_choices.md).
 
 summary.json: centre-of-mass velocity (simulated m/s and physical m/day), the
 run's class from its kinetic-energy trace (surging / quiescent / switched, switch
 time; analysis/slope_classify.py, on the mass fraction moving faster than
-``surge_speed``: a surge moves the whole block, a calving front only a part), the early acceleration of the centre of mass
-(before the first bond breaks), the overburden totals, and the fragment-size
-spectrum of the final state with power-law fits.  Particles are elastic (all
-their initial bonds intact) or viscous (a bond broken): the ``viscous`` column of
-timeseries.csv (against the full lattice, so it counts the porosity's broken bonds
-from t = 0), and the figures (analysis/slope_plots.py, against the t = 0 snapshot).
+``surge_speed``), the early acceleration of the centre of mass (before the first
+bond breaks), the overburden totals, and the fragment-size spectrum of the final
+state with power-law fits.  The ``viscous`` column of timeseries.csv counts the
+particles with a broken bond (against the full lattice).
 """
 import os
 import sys
@@ -36,11 +26,11 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines import bed, lattice, params, scene  # noqa: E402
+from engines.model import bed as bed_model, lattice  # noqa: E402
+from engines.run import checks, params, scene  # noqa: E402
+from engines.yade import bed, creep  # noqa: E402
 
-SLOPE = ["bed_length", "anchor_top", "anchor_fraction", "anchor_count", "anchors", "anchor_friction",
-         "overburden", "surge_speed"]
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["creep"] + scene.CREEP + SLOPE,
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["creep"] + params.CREEP + params.SLOPE,
                       Lx=200.0, Lz=50.0, a=2.5, t_end=15.0, tilt=0.3141592653589793, floor="rigid",
                       floor_friction=0.0, creep=True, A=5e-19, record_every=0.1, porosity=0.01,
                       local_damping=0.1)
@@ -53,26 +43,21 @@ def block_length(v):
 
 def check(v):
     """Bed consistency, checked with every other input before anything is written."""
-    try:
-        bed.check(v, block_length(v))
-    except ValueError as e:
-        raise params.ParamError(*e.args[0]) from None
+    checks.check_bed(v, block_length(v))
 
 
-def compose(sim):
+def build(sim):
     v, pk, r = sim.vals, sim.setup.packing, sim.runner
     L = block_length(v)
     if "snapshots" not in r.given:
         v["snapshots"] = [0.0] + [f * v["t_end"] for f in (0.25, 0.5, 0.75)]
-    anchors = bed.anchor_intervals(L, v["anchor_top"], v["anchor_fraction"], v["anchor_count"], v["anchors"])
+    anchors = bed_model.anchor_intervals(L, v["anchor_top"], v["anchor_fraction"], v["anchor_count"], v["anchors"])
     r.info["anchors_m"] = anchors
     r.info["anchored_length_m"] = float(sum(min(b, L) - max(a, 0.0) for a, b in anchors if b > 0 and a < L))
     if not sim.resumed:
         r.info["bed_tiles"] = bed.install_bed(sim, anchors)
     if v["overburden"] > 0:
         bed.install_overburden(sim, v["overburden"])
-    if v["creep"]:
-        scene.add_creep(sim)
     n = pk.n
     deg0 = np.bincount(pk.bonds.ravel(), minlength=n)
     mass = r.mass
@@ -90,6 +75,18 @@ def compose(sim):
                 "vx_com": float(mom[0] / M), "vz_com": float(mom[2] / M),
                 "viscous": int(np.count_nonzero(deg < deg0)), "mobile": fast}
     r.measures.append(measure)
+
+
+def engines(sim):
+    """YADE's engine list, in the order it runs every step."""
+    b = sim.block                # the block's engines (engines/yade/block.py)
+    return [
+        b.resetter,              # ForceResetter
+        b.collider,              # InsertionSortCollider: spheres and floor boxes
+        b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
+        creep.engine(sim) if sim.vals["creep"] else None,   # PyRunner every melt_period steps: Glen creep
+    ]
 
 
 def summarize(sim):
@@ -139,4 +136,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    scene.main("slope", TABLE, compose=compose, summarize=summarize, check=check)
+    scene.main("slope", TABLE, engines, build=build, summarize=summarize, check=check)

@@ -12,18 +12,20 @@ import sys
 os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt must not depend on the caller's threads
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines import loading, params, scene  # noqa: E402
+from engines.model import strain  # noqa: E402
+from engines.run import params, scene  # noqa: E402
+from engines.yade import loading  # noqa: E402
 
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["load", "load_strain", "strain_rate"],
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["load", "load_strain", "strain_rate"],
                       Lx=20.0, Lz=8.0, Ly=6.0, floor="none", g=0.0, t_end=0.5, local_damping=0.7)
 
 
-def compose(sim):
+def build(sim):
     v, O, pk = sim.vals, sim.O, sim.setup.packing
     sim.pos0 = pk.pos.copy()
-    left, right = loading.face(pk.pos, pk.a, "left"), loading.face(pk.pos, pk.a, "right")
+    left, right = strain.face(pk.pos, pk.a, "left"), strain.face(pk.pos, pk.a, "right")
     loading.block_dofs(O, left, "x", pk.dim)
-    for i, d in loading.transverse_anchor(pk.pos, left, pk.dim):
+    for i, d in strain.transverse_anchor(pk.pos, left, pk.dim):
         loading.block_dofs(O, [i], d, pk.dim)
     area = pk.size[1] * pk.size[2]
     L0 = float(pk.pos[right, 0].mean() - pk.pos[left, 0].mean())
@@ -39,9 +41,20 @@ def compose(sim):
 
         def measure():
             x = sim.runner.positions()[:, 0]
-            strain = (x[right].mean() - x[left].mean()) / L0 - 1.0
-            return {"grip_strain": strain, "stress": -loading.face_force(O, right) / area}
+            eps = (x[right].mean() - x[left].mean()) / L0 - 1.0
+            return {"grip_strain": eps, "stress": -loading.face_force(O, right) / area}
         sim.runner.measures.append(measure)
+
+
+def engines(sim):
+    """YADE's engine list, in the order it runs every step."""
+    b = sim.block                # the block's engines (engines/yade/block.py)
+    return [
+        b.resetter,              # ForceResetter
+        b.collider,              # InsertionSortCollider: spheres and floor boxes
+        b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
+    ]
 
 
 def summarize(sim):
@@ -49,7 +62,7 @@ def summarize(sim):
     s = r.summary
     s["E_target_Pa"] = v["E"]
     if v["load"] == "static":
-        st = loading.strains(sim.pos0, r.positions(), pk.dim)
+        st = strain.strains(sim.pos0, r.positions(), pk.dim)
         E = sim.stress / st["eps_x"]
         s.update(stress_Pa=sim.stress, E_measured_Pa=E, E_rel_error=E / v["E"] - 1.0,
                  nu_xz=-st["eps_z"] / st["eps_x"], Ekin_final_J=r.last_row["Ekin"], **st)
@@ -69,4 +82,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    scene.main("tension", TABLE, compose=compose, summarize=summarize)
+    scene.main("tension", TABLE, engines, build=build, summarize=summarize)

@@ -16,20 +16,32 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines import params, scene  # noqa: E402
+from engines.run import params, scene  # noqa: E402
+from engines.yade import dashpot  # noqa: E402
 
-TABLE = params.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV + ["v0"],
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["v0"],
                       Lx=20.0, Lz=6.0, Ly=4.0, floor="none", g=0.0, t_end=2.0, local_damping=0.0,
                       contact_damping=0.0)
 
 
-def compose(sim):
+def build(sim):
     pk, O, v0 = sim.setup.packing, sim.O, sim.vals["v0"]
     x = pk.pos[:, 0]
     L = x.max() - x.min()
     for i, xi in enumerate(x):
         O.bodies[i].state.vel = (v0 * math.cos(math.pi * (xi - x.min()) / L), 0, 0)
-    scene.add_dashpot(sim)
+
+
+def engines(sim):
+    """YADE's engine list, in the order it runs every step."""
+    b = sim.block                # the block's engines (engines/yade/block.py)
+    return [
+        b.resetter,              # ForceResetter
+        b.collider,              # InsertionSortCollider: spheres and floor boxes
+        b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        dashpot.engine(sim),     # PyRunner: C' on relative velocities (None unless dashpot=1), before the integrator
+        b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
+    ]
 
 
 def summarize(sim):
@@ -46,4 +58,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    scene.main("vibration", TABLE, compose=compose, summarize=summarize)
+    scene.main("vibration", TABLE, engines, build=build, summarize=summarize)

@@ -25,7 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from . import loading
+from .strain import strains as bar_strains
 
 
 def dofs_per_particle(dim):
@@ -191,7 +191,7 @@ def static_tension(packing, kn, ks, kr, ktw, radius, strain=1e-5):
     u[free] = spla.spsolve(K[free][:, free].tocsc(), f[free])
     disp = np.column_stack([u[0::nd], u[1::nd], u[2::nd]]) if dim == 3 else \
         np.column_stack([u[0::nd], np.zeros(N), u[1::nd]])
-    st = loading.strains(pos, pos + disp, dim)
+    st = bar_strains(pos, pos + disp, dim)
     eps_x = st["eps_x"]
     stress = F / area
     out = {"E": stress / eps_x, "eps_x": eps_x, "stress": stress, "nu_xz": -st["eps_z"] / eps_x,

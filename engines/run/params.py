@@ -14,7 +14,7 @@ import math
 import os
 import shlex
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 
 class ParamError(Exception):
@@ -161,7 +161,7 @@ P("local_damping", float, -1.0, "-", "YADE local damping; -1 = derived from cont
 P("damp_gravity", bool, False, "-", "local damping acts on the net force incl. gravity (no dead band around "
   "buoyant equilibrium; free fall slowed by 1-D)", "YADE NewtonIntegrator.dampGravity")
 P("dashpot", bool, False, "-", "apply contact_damping C' as a dashpot on the relative normal velocity of touching "
-  "pairs (engines/dashpot.py, every step) instead of local damping", "paper Sect. 2 (C' for collisions)")
+  "pairs (engines/yade/dashpot.py, every step) instead of local damping", "paper Sect. 2 (C' for collisions)")
 P("prestress", str, "none", "-", "initial stress: none (stress-free lattice) or cryostatic (-rho g depth, creep-relaxed ice; "
   "buoyancy taken off under water)", "choice (calving: a terminus that has flowed is cryostatic)", choices=("none", "cryostatic"))
 P("strength_weibull", float, 0.0, "-", "Weibull modulus m of the bond strengths (mean kept at eps_c; 0 = all equal)",
@@ -273,7 +273,7 @@ P("melt_period", int, 20, "steps", "K: steps between melt/refreeze passes", "cre
 P("refreeze_rate", float, 0.01, "1/s", "lambda_f: rate at which touching unbonded pairs refreeze", "choice "
   "(slow against a 10-20 s calving event; test_refreezing_rate checks the rate)", lo=0, hi=1e6)
 P("melt_mode", str, "relax", "-", "relax: a melted bond refreezes at once, releasing its deviatoric strain; "
-  "break: it breaks (paper's rule; refreezes only while touching)", "choice (see engines/creep.py)",
+  "break: it breaks (paper's rule; refreezes only while touching)", "choice (see engines/yade/creep.py)",
   choices=("relax", "break"))
 P("relax_break_stretch", float, 0.0, "-", "relax mode: a melted bond that would rest longer than a(1 + this) "
   "breaks instead (neighbour exchange; 0 = never)", "choice (spreading: base bonds reach 1.4 a by 3 yr)", lo=0, hi=5)
@@ -287,7 +287,7 @@ P("relax_volume", str, "linear", "-", "relax mode: the volumetric strain kept by
 P("melt", bool, True, "-", "melting on (off: refreezing only)", "choice")
 P("creep_fracture", str, "pass", "-", "with creep: pass = bonds yield at their strength and the creep pass "
   "breaks them (a broken crept bond keeps its rest overlap: no repulsion kick); law = YADE's fragile bonds",
-  "measured (engines/creep.py: the law's kick broke 95 % of the slope's bonds)", choices=("pass", "law"))
+  "measured (engines/yade/creep.py: the law's kick broke 95 % of the slope's bonds)", choices=("pass", "law"))
 P("stress", float, 1e5, "Pa", "glen_creep: applied uniaxial compressive stress", "choice (below fracture)",
   lo=0, lo_open=True, hi=1e8)
 # --- water ----------------------------------------------------------------------
@@ -321,3 +321,16 @@ P("overburden", float, 1.0, "-", "slope: factor on the overburden pressure rho g
   "vertical edge (0 = off)", "paper Sect. 3 (upstream slab of the same thickness)", lo=0, hi=10)
 P("surge_speed", float, 0.5, "m/s", "slope: a run is surging while more than a quarter of its mass moves faster than this",
   "choice (analysis/slope_classify.py)", lo=0, lo_open=True, hi=1e3)
+
+
+# --- parameter groups a scene selects from (params.select(RUN + BLOCK + ...)) ---
+RUN = ["out", "seed", "t_end", "dt", "dt_safety", "allow_unstable_dt", "record_every", "check_every",
+       "snapshots", "vtk", "checkpoint_every", "restart", "threads"]
+BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity", "strength_weibull"]
+ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "friction",
+       "contact_damping", "local_damping", "damp_gravity", "prestress", "dashpot"]
+ENV = ["g", "tilt", "floor", "floor_friction", "floor_kn", "floor_ks"]
+CREEP = ["A", "A_phys", "creep_mode", "melt_period", "refreeze_rate", "melt", "melt_mode", "creep_fracture"]
+WATER = ["water_level", "rho_w", "drag_cd", "air_drag", "water_period"]
+SLOPE = ["bed_length", "anchor_top", "anchor_fraction", "anchor_count", "anchors", "anchor_friction",
+         "overburden", "surge_speed"]

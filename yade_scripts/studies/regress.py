@@ -1,8 +1,8 @@
 """Headless regression checks: every scene's headline numbers against golden values.
 
-    /usr/bin/python3 -m engines.regress [fast=1] [kernel=native] [jobs=2]    (make regress)
-    /usr/bin/python3 -m engines.regress update=1                              (make regress-update)
-    /usr/bin/python3 -m engines.regress spread=1 [runs=6]                     (make regress-spread)
+    /usr/bin/python3 -m yade_scripts.studies.regress [fast=1] [kernel=native] [jobs=2]    (make regress)
+    /usr/bin/python3 -m yade_scripts.studies.regress update=1                              (make regress-update)
+    /usr/bin/python3 -m yade_scripts.studies.regress spread=1 [runs=6]                     (make regress-spread)
 
 data/golden.json lists cases: a scene, its key=value words, the summary.json
 entries that are its headline numbers and their golden values, from seeded
@@ -41,9 +41,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from .params import ParamError
+from engines.run.params import ParamError
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 GOLDEN = os.path.join(ROOT, "data", "golden.json")
 AVX512 = ["AVX512F", "AVX512CD", "AVX512_SKX", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL"]
 KERNELS = {

@@ -1,9 +1,7 @@
-"""Boundary conditions and strain measurement for verification scenes.
+"""Grip faces and strain measurement of a bar (pure numpy, no YADE).
 
-Grips are the end faces of a block (the first/last particle of every row);
-forces use YADE's permanent forces (``O.forces.setPermF``, applied in C++ every
-step; they are not saved by O.save, so scenes re-apply them on restart), and
-prescribed motion uses ``blockedDOFs`` with a set velocity.
+Grips are the end faces of a block (the end particles of every row); strains are
+least-squares slopes of displacement against position over the bar's middle third.
 """
 import numpy as np
 
@@ -44,21 +42,6 @@ def strains(pos0, pos, dim):
     return out
 
 
-def block_dofs(O, ids, dofs, dim):
-    """Add blocked dofs (a string of xyzXYZ) to bodies, keeping the 2D ones."""
-    base = "yXZ" if dim == 2 else ""
-    for i in ids:
-        s = O.bodies[int(i)].state
-        s.blockedDOFs = "".join(sorted(set(base + dofs + s.blockedDOFs), key="xyzXYZ".index))
-
-
-def set_perm_force(O, ids, total):
-    """Spread a total force vector [N] equally over bodies as permanent forces."""
-    f = np.asarray(total, float) / len(ids)
-    for i in ids:
-        O.forces.setPermF(int(i), tuple(f))
-
-
 def transverse_anchor(pos, ids, dim):
     """Bodies of a face that pin its rigid transverse motion: the one nearest the
     face centre (all transverse dofs) and, in 3D, the one farthest from it in z
@@ -69,14 +52,3 @@ def transverse_anchor(pos, ids, dim):
         return [(c, "z")]
     far = ids[np.argmax(np.abs(p[:, 2] - pos[c, 2]))]
     return [(c, "yz"), (far, "y")]
-
-
-def affine_grip_velocity(O, pos, ids, rate, x_centre):
-    """Give gripped bodies the x-velocity of a uniform strain rate about x_centre."""
-    for i in ids:
-        O.bodies[int(i)].state.vel = (rate * (pos[int(i), 0] - x_centre), 0, 0)
-
-
-def face_force(O, ids, axis=0):
-    """Sum of contact forces on bodies along an axis [N] (reaction of a grip)."""
-    return float(sum(O.forces.f(int(i))[axis] for i in ids))

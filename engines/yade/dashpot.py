@@ -78,21 +78,17 @@ class Dashpot:
                 "wall_per_step_s": self.wall / max(1, self.calls)}
 
 
-def install(sim, c, refresh=20):
-    """Put the dashpot PyRunner just before the integrator (forces must be added
-    after the interaction loop and before NewtonIntegrator of the same step)."""
-    import __main__
-    from yade.wrapper import PyRunner
-    d = Dashpot(sim, c, refresh)
-    sim.engines[d.name] = d
-    __main__._ice_engines = sim.engines
-    O = sim.O
-    if not any(getattr(e, "label", "") == d.name for e in O.engines):
-        eng = list(O.engines)
-        k = next(idx for idx, e in enumerate(eng) if getattr(e, "label", "") == "newton")
-        eng.insert(k, PyRunner(command=f"_ice_engines['{d.name}'].step()", iterPeriod=1, label=d.name))
-        O.engines = eng
+def engine(sim, refresh=20):
+    """The contact dashpot of C' = ``contact_damping``, a PyRunner every step, or None when the
+    scene has none (``dashpot=0`` or C' = 0).  Place it between the interaction loop and the
+    integrator: its forces must be added after the contact law and before NewtonIntegrator
+    of the same step."""
+    v = sim.vals
+    if not (v.get("dashpot", False) and v["contact_damping"] > 0):
+        return None
+    d = Dashpot(sim, v["contact_damping"], refresh)
+    runner = sim.py_engine(d)
     d._pairs()
     d.x_prev = sim.runner.positions()
     sim.runner.info["dashpot"] = d.report()
-    return d
+    return runner

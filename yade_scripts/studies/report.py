@@ -1,6 +1,6 @@
 """Error against run time: work-precision report of every verification with an outside reference.
 
-    /usr/bin/python3 -m engines.report [out=report] [quick=1] [only=modulus,draft] [jobs=1] [render=1]
+    /usr/bin/python3 -m yade_scripts.studies.report [out=report] [quick=1] [only=modulus,draft] [jobs=1] [render=1]
                                                                                        (make report)
 
 For each verification a base case is run, then each knob is swept on its own
@@ -42,11 +42,11 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from .regress import lookup
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PY = "/usr/bin/python3"
 TARGETS = (0.01, 0.05, 0.20)
 ERR_FLOOR = 1e-6          # errors below this are drawn at this value on the log axis
@@ -551,7 +551,7 @@ def notes_for(ver, rows):
 
 
 def git_rev():
-    from .runner import git_revision
+    from engines.run.runner import git_revision
     try:
         return git_revision(ROOT)
     except Exception:          # no git: the report still stands

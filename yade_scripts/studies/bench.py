@@ -1,7 +1,7 @@
 """Cost per particle-step of the project's loop against bare YADE (same scene, same
 contact law, same thread count), both measured in this one run.
 
-    /usr/bin/python3 -m engines.bench [quick=1]      (make bench)
+    /usr/bin/python3 -m yade_scripts.studies.bench [quick=1]      (make bench)
 
 "bare" is ``O.run(N, True)`` on the built and bonded scene with only YADE's own
 engines; "project" is the same scene driven by the project's runner (Python
@@ -15,8 +15,9 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from engines import ice, params as P, runner as R, scene, yade_env  # noqa: E402
+from engines.run import params as P, runner as R, scene  # noqa: E402
+from engines.run.setup import Setup  # noqa: E402
+from engines.yade import block, env as yade_env  # noqa: E402
 
 CASES = [("2D 30 m x 30 m", dict(dim=2, Lx=30.0, Lz=30.0), 5000),
          ("2D 200 m x 50 m", dict(dim=2, Lx=200.0, Lz=50.0), 1000),
@@ -24,14 +25,14 @@ CASES = [("2D 30 m x 30 m", dict(dim=2, Lx=30.0, Lz=30.0), 5000),
 
 
 def build(over):
-    table = P.select(scene.RUN + scene.BLOCK + scene.ICE + scene.ENV)
+    table = P.select(P.RUN + P.BLOCK + P.ICE + P.ENV)
     vals, _ = P.parse(table, [f"{k}={v}" for k, v in over.items()])
-    setup = scene.Setup(vals)
+    setup = Setup(vals)
     from yade import O
     O.reset()
     O.dt = setup.dt
-    h = ice.build(O, setup.packing, setup.micro, vals, setup.damping)
-    ice.bond(O, h, setup.packing)
+    h = block.build(O, setup.packing, setup.micro, vals, setup.damping)
+    block.bond(O, h, setup.packing)
     return table, vals, setup, O, h
 
 

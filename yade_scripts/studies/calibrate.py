@@ -1,23 +1,18 @@
 """Regenerate data/calibration.json: the HCP modulus factor C (E = C kn / a) and the
 lattice Poisson ratios, by static linear solves of HCP blocks of growing size
-(no YADE needed).  Run:  /usr/bin/python3 -m engines.calibrate   (make calibrate)."""
-import json
+(no YADE needed).  Run:  /usr/bin/python3 -m yade_scripts.studies.calibrate   (make calibrate)."""
 import sys
 import time
 
-import numpy as np
 
-from . import lattice, stiffness
-from .material import CALIBRATION_FILE
+from engines.model import calibration, lattice, stiffness
 
 COMBOS = [(1.0 / 13.0, 2.0)]   # (shear_ratio, alpha_kr): the defaults (nu = 0.3 in 2D)
 SIZES = [8, 12, 16]
 
 
 def main():
-    out = {"note": "HCP, loading along x (in the close-packed plane). C from the largest block; "
-                   "'by_size' shows the finite-size convergence. Regenerate: make calibrate.",
-           "hcp": []}
+    out = {"hcp": []}
     for r, akr in COMBOS:
         rows = []
         for L in SIZES:
@@ -32,15 +27,7 @@ def main():
         best = rows[-1]
         out["hcp"].append({"shear_ratio": r, "alpha_kr": akr, "C": best["C"], "nu_xz": best["nu_xz"],
                            "nu_xy": best["nu_xy"], "by_size": rows})
-    # keep the other sections (the creep lattice constant belongs to make calibrate-creep)
-    try:
-        with open(CALIBRATION_FILE) as f:
-            kept = json.load(f)
-    except FileNotFoundError:
-        kept = {}
-    kept.update(out)
-    with open(CALIBRATION_FILE, "w") as f:
-        json.dump(kept, f, indent=1)
+    calibration.update("hcp", out["hcp"])   # keeps the creep section (make calibrate-creep)
 
 
 if __name__ == "__main__":

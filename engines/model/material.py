@@ -3,7 +3,7 @@
 YADE's ``CohFrictMat`` between two equal spheres of radius R gives
 ``kn = E_y R``, ``ks = poisson_y kn``, ``kr = alphaKr ks R^2``, ``ktw = alphaKtw ks R^2``,
 normal adhesion ``normalCohesion R^2`` and shear adhesion ``shearCohesion R^2``
-(measured on YADE 2023.02a, design.md section 2).  This module chooses E_y,
+(measured on YADE 2023.02a).  This module chooses E_y,
 poisson_y, the cohesions and the sphere density so that the *assembly* has
 
 * Young's modulus E (calibrated: E = C(dim, r) kn / a, see stiffness.py and
@@ -12,23 +12,11 @@ poisson_y, the cohesions and the sphere density so that the *assembly* has
 * bulk density rho over the volume each particle stands for (not the sphere's
   own volume), so a block's mass and buoyancy are those of solid ice.
 """
-import json
 import math
-import os
 from dataclasses import dataclass, asdict
 
-import numpy as np
 
-from . import lattice, stiffness
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-CALIBRATION_FILE = os.path.join(HERE, "..", "data", "calibration.json")
-
-
-def load_calibration():
-    with open(CALIBRATION_FILE) as f:
-        return json.load(f)
-
+from . import calibration, lattice, stiffness
 
 def modulus_factor(dim, shear_ratio, alpha_kr):
     """C in E = C kn / a, and the lattice's Poisson ratio(s).
@@ -41,9 +29,9 @@ def modulus_factor(dim, shear_ratio, alpha_kr):
     if dim == 2:
         C, nu = stiffness.modulus_factor_2d(shear_ratio)
         return C, {"nu_xz": nu}
-    for entry in load_calibration()["hcp"]:
-        if abs(entry["shear_ratio"] - shear_ratio) < 1e-9 and abs(entry["alpha_kr"] - alpha_kr) < 1e-9:
-            return entry["C"], {"nu_xz": entry["nu_xz"], "nu_xy": entry["nu_xy"]}
+    entry = calibration.hcp_entry(shear_ratio, alpha_kr)
+    if entry is not None:
+        return entry["C"], {"nu_xz": entry["nu_xz"], "nu_xy": entry["nu_xy"]}
     return measure_modulus_factor_3d(shear_ratio, alpha_kr, size=10)
 
 

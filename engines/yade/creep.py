@@ -57,10 +57,8 @@ import time
 
 import numpy as np
 
-from . import ice
-from .material import load_calibration
-
-SECONDS_PER_YEAR = 365.25 * 86400.0
+from ..model import calibration
+from .block import ICE_LABEL, break_bond
 AREA_STEP_MAX = 5e-5  # with flips: largest rest-length change one melt may make for the area (Fig. 4: 2e-4, 1e-4, 5e-5 measured, README)
 LAMBDA_DT_WARN = 0.2   # melt probability per pass above which the engine warns (see the K study)
 
@@ -70,13 +68,6 @@ def heron(la, lb, lc):
     scalars or arrays."""
     s = 0.5 * (la + lb + lc)
     return np.sqrt(np.maximum(s * (s - la) * (s - lb) * (s - lc), 0.0))
-
-
-def creep_calibration(dim):
-    """Lattice constant c = A_measured / A_raw for the dimension (None if absent)."""
-    cal = load_calibration().get("creep", {})
-    entry = cal.get(f"{dim}d")
-    return None if entry is None else entry["c"]
 
 
 class Creep:
@@ -93,14 +84,8 @@ class Creep:
         nb = max(1, sim.runner.info["bonds_initial"])
         self.V = vol / nb
         self.A = A
-        if mode == "calibrated":
-            c = creep_calibration(sim.setup.packing.dim)
-            if c is None:
-                raise ValueError(("creep_mode", f"no creep calibration for {sim.setup.packing.dim}D in "
-                                                "data/calibration.json (run make calibrate-creep or use raw)"))
-            self.c = c
-        else:
-            self.c = 1.0
+        # calibrated: the constant exists (engines/run/checks.py refused the run otherwise)
+        self.c = calibration.creep_constant(sim.setup.packing.dim) if mode == "calibrated" else 1.0
         self.A_raw = A / self.c
         self.E = sim.vals["E"]
         self.coef = 2.0 * self.A_raw * self.E ** 2 / self.V
@@ -164,7 +149,7 @@ class Creep:
                 prev = old.get(key)
                 if (-fn >= ph.normalAdhesion * (1.0 - 1e-9) or fs2 >= ms * ms * (1.0 - 1e-9)
                         or (prev is not None and prev - unp > tol)):
-                    ice.break_bond(i)
+                    break_bond(i)
                     self.fractured += 1
                     continue
                 new_unp[key] = unp
@@ -188,7 +173,7 @@ class Creep:
             hit = np.nonzero(self.rng.random(len(bonds)) < p)[0]
             if self.melt_mode == "break":
                 for k in hit:
-                    ice.break_bond(bonds[k])
+                    break_bond(bonds[k])
             elif len(hit):
                 self.relax(bonds, hit, np.asarray(unps), np.asarray(pens))
             self.melted += len(hit)
@@ -234,7 +219,7 @@ class Creep:
             # spheres are apart: no force, no repulsion); touching pairs refreeze at refreeze_rate
             gone = [k for k in hitset if self.rest_ref - new[k] > (1.0 + self.break_stretch) * self.a and pen[k] < 0]
             for k in gone:
-                ice.break_bond(bonds[k])
+                break_bond(bonds[k])
                 hitset.discard(k)
                 new[k] = unp[k]
             self.exchanged += len(gone)
@@ -457,7 +442,7 @@ def make_ductile(O, n):
     """Switch YADE's fragility off for the ice: its material (bonds made later: refreezing)
     and every bond between the first n bodies; unpMax = 0 erases a broken pair once apart."""
     for m in O.materials:
-        if getattr(m, "label", "") == ice.ICE_LABEL:
+        if getattr(m, "label", "") == ICE_LABEL:
             m.fragile = False
     for i in O.interactions:
         if i.isReal and i.id1 < n and i.id2 < n:
@@ -465,30 +450,20 @@ def make_ductile(O, n):
             i.phys.unpMax = 0.0
 
 
-def check_params(vals):
-    """Refuse creep options that do not go together (engines.params.ParamError), before
-    anything is written."""
-    from .params import ParamError
-    dim = vals["dim"]
-    if vals.get("relax_volume", "linear") == "area" and dim != 2:
-        raise ParamError("relax_volume", "area is implemented for 2D (dim=2) only")
-    if vals.get("relax_flip", 0.0) > 0 and (dim != 2 or vals["melt_mode"] != "relax"):
-        raise ParamError("relax_flip", "flips are implemented for 2D (dim=2) relax mode only")
-    if vals["creep_mode"] == "calibrated" and creep_calibration(dim) is None:
-        raise ParamError("creep_mode", f"no creep calibration for {dim}D in data/calibration.json "
-                                       "(run make calibrate-creep or use raw)")
-
-
-def install(sim, A, K, refreeze_rate, melt=True, mode="calibrated", seed=1, A_phys=2.4e-24, melt_mode="relax",
-            volume="linear", break_stretch=0.0, fracture="pass", flip=0.0):
-    """Create the creep engine, add it to the scene and to the runner's outputs (the options
-    were checked by check_params before the run started)."""
+def engine(sim):
+    """The creep engine of the scene's creep parameters: a PyRunner every ``melt_period`` steps,
+    placed after the integrator (the options were checked by engines/run/checks.py before the
+    run started)."""
+    v = sim.vals
+    A, fracture = v["A"], v.get("creep_fracture", "pass")
     if fracture == "pass":
         make_ductile(sim.O, sim.setup.packing.n)
-    c = sim.add_engine(Creep(sim, A, K, refreeze_rate, melt=melt, mode=mode, seed=seed, melt_mode=melt_mode,
-                             volume=volume, break_stretch=break_stretch, fracture=fracture, flip=flip))
-    scale = A / A_phys
+    c = Creep(sim, A, v["melt_period"], v["refreeze_rate"], melt=v["melt"], mode=v["creep_mode"], seed=v["seed"],
+              melt_mode=v["melt_mode"], volume=v.get("relax_volume", "linear"),
+              break_stretch=v.get("relax_break_stretch", 0.0), fracture=fracture, flip=v.get("relax_flip", 0.0))
+    runner = sim.py_engine(c)
+    scale = A / v["A_phys"]
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
     sim.runner.info["creep"] = c.report()
     sim.runner.info["time_scale_A_sim_over_A_phys"] = scale
-    return c
+    return runner

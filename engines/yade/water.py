@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-RHO_AIR = 1.2   # kg/m^3
+from ..model.constants import RHO_AIR
 
 
 class Water:
@@ -94,9 +94,12 @@ class Water:
                 "forces_sent": self.sent}
 
 
-def install(sim):
+def engine(sim):
+    """The water engine of the scene's water parameters: a PyRunner every ``water_period`` steps,
+    to be placed after the integrator (its permanent forces act from the next step on)."""
     v = sim.vals
-    w = sim.add_engine(Water(sim, v["water_level"], v["rho_w"], v["drag_cd"], v["air_drag"], v["water_period"]))
+    w = Water(sim, v["water_level"], v["rho_w"], v["drag_cd"], v["air_drag"], v["water_period"])
+    runner = sim.py_engine(w)
     if not sim.resumed:
         # buoyancy acts from the first step: the PyRunner runs after the integrator,
         # so its first pass would leave the first step without it (a restart
@@ -106,4 +109,4 @@ def install(sim):
     sim.runner.energy_sources.append(lambda: 2.0 * v["rho_w"] * w.g * w.V * w.n * sim.runner.domain_extent)
     sim.runner.measures.append(lambda: {"submerged_volume": getattr(w, "submerged", 0.0)})
     sim.runner.info["water"] = w.report()
-    return w
+    return runner

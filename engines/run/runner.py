@@ -1,6 +1,6 @@
-"""The run loop shared by every scene: outputs, stability guard, progress, restart.
+"""The run loop shared by every scene: records, snapshots, checkpoints, the stability guard, progress.
 
-Contract (design.md section 4): the output folder holds
+The output folder holds
 
 * ``manifest.json`` -- scene, every parameter with its unit, seed, YADE version,
   git revision, dt and its stable limit, steps, simulated and wall time and
@@ -22,99 +22,28 @@ positions, particles outside the domain, kinetic energy above the bound that
 energy conservation allows (also tested at every record, so a spike between two
 checks is caught), or (at record times) overlaps beyond half a radius.
 Any of these stops the run with a one-line message, keeps what was written,
-writes no non-finite number, marks the manifest ``failed`` and exits with 3.
+writes no non-finite number, marks the manifest ``failed`` and raises :class:`Unstable`
+(engines/run/scene.py then exits with 3).  The files themselves: engines/run/outputs.py.
 """
-import csv
 import json
 import math
 import os
 import platform
-import re
 import signal
-import subprocess
 import sys
 import time
 
 import numpy as np
 
-from . import params as P
-from . import yade_env
+from .outputs import (check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default,
+                      project_files, write_json)
+from ..yade import env as yade_env
 
 EXIT_UNSTABLE = 3
-# names of the files a run writes into its folder (nothing else there is ever removed)
-CHECKPOINT_SCENE = re.compile(r"(tmp_)?checkpoint_\d{12}\.yade\.gz")
-OUTPUT_NAME = re.compile(r"(manifest\.json|summary\.json|timeseries\.csv|checkpoint\.json)(\.tmp)?|"
-                         r"checkpoint\.yade\.gz|" + CHECKPOINT_SCENE.pattern)
-SNAPSHOT_NAME = re.compile(r"snapshots\.csv(\.tmp)?|\d{4}_(particles|bonds)\.csv|\d{4}-spheres-\d{8}\.vtk")
-# parameters a restart may change
-RESTART_FREE = ("t_end", "restart", "checkpoint_every", "snapshots", "out")
-
-
-def _read_json(path):
-    """The JSON object in ``path``, or None if it is missing, torn or not an object."""
-    try:
-        with open(path) as f:
-            obj = json.load(f)
-    except (OSError, ValueError):
-        return None
-    return obj if isinstance(obj, dict) else None
-
-
-def is_project_run(out):
-    """True if ``out`` holds a manifest written by this project's runner."""
-    m = _read_json(os.path.join(out, "manifest.json"))
-    return m is not None and {"scene", "status", "parameters"} <= set(m)
-
-
-def read_checkpoint(out):
-    """The committed checkpoint state of ``out``, or None if there is none whole."""
-    st = _read_json(os.path.join(out, "checkpoint.json"))
-    if st is None or "scene_file" not in st or not os.path.isfile(os.path.join(out, st["scene_file"])):
-        return None
-    return st
-
-
-def _truncate_lines(path, n):
-    """Keep the first n complete lines of a text file (a torn last line goes)."""
-    if not os.path.exists(path):
-        return
-    with open(path) as f:
-        lines = f.readlines()
-    lines = [ln for ln in lines[:n] if ln.endswith("\n")]
-    with open(path + ".tmp", "w") as f:        # replaced atomically: a kill here loses nothing
-        f.writelines(lines)
-    os.replace(path + ".tmp", path)
-
-
-def _fsync(path):
-    """Flush a file's (or a folder's entries') data to disk, if it exists."""
-    if os.path.exists(path):
-        fd = os.open(path, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
 
 
 class Unstable(Exception):
-    pass
-
-
-def git_revision(root):
-    try:
-        rev = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], capture_output=True, text=True,
-                             timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return (rev or "unknown") + ("+dirty" if dirty else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def _fmt(x):
-    if isinstance(x, (int, np.integer)):
-        return str(int(x))
-    return repr(float(x))
+    """The run's state went bad (non-finite, out of the domain, energy above the bound)."""
 
 
 class Runner:
@@ -170,82 +99,30 @@ class Runner:
         return m
 
     def write_manifest(self):
-        tmp = os.path.join(self.out, "manifest.json.tmp")
-        with open(tmp, "w") as f:
-            json.dump(self.manifest(), f, indent=1, default=_json_default)
-        os.replace(tmp, os.path.join(self.out, "manifest.json"))
+        write_json(os.path.join(self.out, "manifest.json"), self.manifest())
 
-    # ------------------------------------------------------------ the output folder
     def project_files(self):
-        """Paths (relative to out) of the files in ``out`` that this project wrote:
-        the names the runner gives its outputs, and only in a folder that holds a
-        project manifest.  Anything else in the folder is the user's and is kept."""
-        if not is_project_run(self.out):
-            return []
-        found = [n for n in os.listdir(self.out) if OUTPUT_NAME.fullmatch(n)
-                 and os.path.isfile(os.path.join(self.out, n))]
-        snaps = os.path.join(self.out, "snapshots")
-        if os.path.isdir(snaps):
-            found += [os.path.join("snapshots", n) for n in os.listdir(snaps) if SNAPSHOT_NAME.fullmatch(n)
-                      and os.path.isfile(os.path.join(snaps, n))]
-        return sorted(found)
+        return project_files(self.out)
 
     def check_output(self):
-        """Before anything is written: refuse an ``out`` that is a file, or a non-empty
-        folder that holds no run of this project; on ``restart=1`` read the checkpoint
-        and refuse parameters that differ from it.  Returns the checkpoint state, or
-        None for a fresh start (also on ``restart=1`` when no checkpoint was written
-        yet: the run then starts again from t = 0)."""
-        out = self.out
-        if os.path.exists(out) and not os.path.isdir(out):
-            raise P.ParamError("out", f"{out} is a file, not a folder")
-        if os.path.isdir(out) and os.listdir(out) and not is_project_run(out):
-            raise P.ParamError("out", f"{out} is not empty and holds no run of this project (no manifest.json "
-                                      "written by a scene): refusing to write into it; name a new or empty folder")
-        if not self.p.get("restart"):
-            return None
-        st = read_checkpoint(out)
-        if st is None:
-            print(f"warning: restart=1 but {out} holds no complete checkpoint yet: starting from t=0",
-                  file=sys.stderr)
-            return None
-        if st.get("scene") != self.scene:
-            raise P.ParamError("restart", f"the checkpoint in {out} is of scene {st.get('scene')!r}, not {self.scene!r}")
-        for n, v in st["parameters"].items():
-            if n in RESTART_FREE or n not in self.p:
-                continue
-            if v != self.p[n]:
-                raise P.ParamError(n, f"differs from the checkpointed run ({v!r})")
-        if self.p["t_end"] <= st["t"]:
-            raise P.ParamError("t_end", f"must exceed the checkpoint time {st['t']:g} s")
-        return st
+        """Every check of the output folder (and, on restart, the checkpoint) before anything
+        is written; the checkpoint state or None (engines/run/outputs.py)."""
+        return check_output(self.out, self.scene, self.p)
 
     def prepare_output(self):
         """Fresh start: remove this project's earlier outputs from ``out`` (only those),
-        then write the ``running`` manifest.  The old manifest is replaced, not removed,
-        so a kill during the clean-up leaves a folder that is still recognised as a run."""
-        for rel in self.project_files():
-            if rel != "manifest.json":
-                os.remove(os.path.join(self.out, rel))
-        os.makedirs(os.path.join(self.out, "snapshots"), exist_ok=True)
+        then write the ``running`` manifest (replacing the old one)."""
+        clear_outputs(self.out)
         self.O = None
         self.write_manifest()
 
     def restore_outputs(self, st):
-        """Restart: cut the timeseries and the snapshot index back to the checkpoint (a
-        run killed later wrote rows and snapshots the resumed run writes again; a kill
-        during a write leaves at most a torn last line, which goes too)."""
-        ts = os.path.join(self.out, "timeseries.csv")
-        _truncate_lines(ts, st["rows"] + 1)
-        _truncate_lines(os.path.join(self.out, "snapshots", "snapshots.csv"), st["snap_index"] + 1)
-        for name in os.listdir(self.out):     # scene files of checkpoints that were never committed
-            if CHECKPOINT_SCENE.fullmatch(name) and name != st["scene_file"]:
-                os.remove(os.path.join(self.out, name))
+        """Restart: cut the files back to the checkpoint and take up its loop state."""
+        cut_back(self.out, st)
         self.rows, self.snap_index, self.next_snap = st["rows"], st["snap_index"], st["next_snap"]
         self.next_record, self._ts_cols = st["next_record"], st["cols"]
         self._ck_file = st["scene_file"]
 
-    # ------------------------------------------------------------ state reads
     def bind(self, O, law, newton, masses, radius, ids):
         """Tell the runner what to measure: the Omega, the contact law, Newton,
         and per-particle arrays (mass [kg], radius [m], body ids)."""
@@ -330,7 +207,7 @@ class Runner:
                 with open(path, "w") as f:
                     f.write(",".join(self._ts_cols) + "\n")
         with open(path, "a") as f:
-            f.write(",".join(_fmt(row[c]) for c in self._ts_cols) + "\n")
+            f.write(",".join(fmt(row[c]) for c in self._ts_cols) + "\n")
         self.rows += 1
         self.last_row = row
         return row
@@ -351,7 +228,7 @@ class Runner:
         with open(os.path.join(d, f"{k:04d}_particles.csv"), "w") as f:
             f.write("id,x,y,z,radius,mass,vx,vy,vz\n")
             for r in rows:
-                f.write(",".join(_fmt(x) for x in r) + "\n")
+                f.write(",".join(fmt(x) for x in r) + "\n")
         bonds, _, _ = self.bond_scan()
         with open(os.path.join(d, f"{k:04d}_bonds.csv"), "w") as f:
             f.write("id1,id2\n")
@@ -362,7 +239,7 @@ class Runner:
         with open(idx, "a") as f:
             if new:
                 f.write("index,t,step,particles,bonds\n")
-            f.write(f"{k},{_fmt(O.time)},{O.iter},{k:04d}_particles.csv,{k:04d}_bonds.csv\n")
+            f.write(f"{k},{fmt(O.time)},{O.iter},{k:04d}_particles.csv,{k:04d}_bonds.csv\n")
         if self.p.get("vtk"):
             from yade import export
             vtk = export.VTKExporter(os.path.join(d, f"{k:04d}"))
@@ -383,11 +260,11 @@ class Runner:
         name = f"checkpoint_{int(O.iter):012d}.yade.gz"
         tmp = os.path.join(self.out, "tmp_" + name)
         O.save(tmp)
-        _fsync(tmp)
+        fsync(tmp)
         self._fault("scene_written")
         os.replace(tmp, os.path.join(self.out, name))
         self._fault("scene_renamed")
-        _fsync(os.path.join(self.out, "timeseries.csv"))
+        fsync(os.path.join(self.out, "timeseries.csv"))
         st = {"scene": self.scene, "scene_file": name, "t": float(O.time), "step": int(O.iter),
               "rows": self.rows, "snap_index": self.snap_index, "next_snap": self.next_snap,
               "next_record": self.next_record, "cols": self._ts_cols,
@@ -395,12 +272,12 @@ class Runner:
               "engines": extra_state()}
         path = os.path.join(self.out, "checkpoint.json")
         with open(path + ".tmp", "w") as f:
-            json.dump(st, f, default=_json_default)
+            json.dump(st, f, default=json_default)
             f.flush()
             os.fsync(f.fileno())
         self._fault("state_written")
         os.replace(path + ".tmp", path)
-        _fsync(self.out)
+        fsync(self.out)
         self._fault("committed")
         old, self._ck_file = getattr(self, "_ck_file", None), name
         if old and old != name and os.path.exists(os.path.join(self.out, old)):
@@ -464,6 +341,7 @@ class Runner:
                     self.progress(start_wall, start_iter, t_end)
         except Unstable as e:
             self.fail(str(e))
+            raise
         except Exception as e:          # a bug, not an instability: still never left marked running
             self.status, self.reason = "failed", f"{type(e).__name__} at t={O.time:.6g} s: {e}"
             self.write_manifest()
@@ -517,22 +395,11 @@ class Runner:
         self.write_manifest()
         print(f"error: run unstable, stopped: {reason}; outputs in {self.out} are marked failed",
               file=sys.stderr)
-        sys.exit(EXIT_UNSTABLE)
 
     def finish(self):
         with open(os.path.join(self.out, "summary.json"), "w") as f:
-            json.dump(self.summary, f, indent=1, default=_json_default)
+            json.dump(self.summary, f, indent=1, default=json_default)
         self.status = "complete"
         self.write_manifest()
 
 
-def _json_default(o):
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return float(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if hasattr(o, "__iter__"):
-        return list(o)
-    return str(o)

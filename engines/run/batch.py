@@ -1,6 +1,6 @@
 """Run every line of a yade-batch table through Debian's python3, a few at a time.
 
-    /usr/bin/python3 -m engines.batch TABLE SCENE [jobs=2] [lines=4,5] [key=value ...]
+    /usr/bin/python3 -m engines.run.batch TABLE SCENE [jobs=2] [lines=4,5] [key=value ...]
 
 Each job gets ``YADE_BATCH=TABLE:LINE`` exactly as under ``yade-batch``, so the
 scene reads the same line the same way; ``key=value`` words replace that column

@@ -1,6 +1,6 @@
 """Stability matrix: short runs of stiff and extreme cases, judged and tabulated.
 
-    /usr/bin/python3 -m engines.stability [out=report] [jobs=2]      (make stability)
+    /usr/bin/python3 -m yade_scripts.studies.stability [out=report] [jobs=2]      (make stability)
 
 Every case runs a scene (``yade_scripts/block.py`` unless the case names another:
 the overburden cases run ``slope.py``, the dashpot cases ``vibration.py``) on a
@@ -65,7 +65,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BASE2 = ["Lx=6", "Lz=6", "t_end=0.5"]
 CUBE3 = ["dim=3", "Lx=4", "Ly=4", "Lz=4"]
 BASE3 = CUBE3 + ["t_end=0.3"]

@@ -1,0 +1,3 @@
+"""Run machinery: every parameter and its parser (params), the checks between them
+(checks), what is computed before YADE starts (setup), the glue a scene calls (scene),
+the run loop with its outputs, guard and restart (runner), and yade-batch tables (batch)."""
