@@ -15,6 +15,7 @@ RUNS    := runs
 help:
 	@echo "make figures   every paper scene that exists, default resolution -> figures/"
 	@echo "make test      fast test suite (installs what it needs first)"
+	@echo "make results   report/results.md, the README status block and docs/parameters.md from the runs of make figures"
 	@echo "make test-slow the long checks (marked slow)"
 	@echo "make bench     cost per particle-step and ratio to bare YADE"
 	@echo "make calibrate regenerate data/calibration.json (HCP modulus factor)"
@@ -44,7 +45,7 @@ test-slow: setup
 	$(PY) -m pytest -q -m slow
 
 # ---------------------------------------------------------------- figures
-figures: verification glen creep-k fig2 fig3a fig4 fig5 fig6 fig7 fig3b
+figures: verification glen creep-k fig2 fig3a fig4 fig5 fig6 fig7 fig3b results
 
 verification: $(FIG)/verification_elastic_brittle.png
 
@@ -100,17 +101,17 @@ $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done $(call deps,analysis/calving_f
 
 # ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
 # make fig4: the particle spreading run at spreading.py's defaults (a = 3 m, 110 particles, 7 physical
-# years = 2209 s simulated), the FEM outlines (analysis/stokes_spreading.py at its converged default, run
+# years = 2209 s simulated), the FEM outlines (analysis/fem/ at its converged default, run
 # once and cached in data/fem_fig4/, ~10 s), the table runs/fig4/fig4_compare.{csv,md} and
 # figures/fig4_spreading.png.  Measured: the particle run reaches 7 yr in 882 s wall with the other core
-# busy (504 s before the Delaunay flips; see README).  An unstable run (exit 3) still makes the figure from
+# busy (504 s before the Delaunay flips; docs/notebook.md).  An unstable run (exit 3) still makes the figure from
 # the snapshots it wrote; an FEM change needs rm data/fem_fig4/*.
 FIG4_RUN := $(RUNS)/fig4/particles
 .PHONY: fig4
 fig4: $(FIG)/fig4_spreading.png
 $(FIG4_RUN)/manifest.json: $(call deps,yade_scripts/spreading.py) data/calibration.json | setup
 	$(PY) yade_scripts/spreading.py out=$(FIG4_RUN) || test $$? -eq 3
-$(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spreading_compare.py analysis/stokes_spreading.py)
+$(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spreading_compare.py)
 	$(PY) analysis/spreading_compare.py run=$(FIG4_RUN) out=$(RUNS)/fig4 fig=$@
 
 # ---------------------------------------------------------------- studies

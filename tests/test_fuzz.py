@@ -140,18 +140,23 @@ def test_no_complete_manifest_after_refusal(tmp_path):
     assert json.loads(m0)["status"] == "complete"
 
 
-def test_readme_parameter_table_is_the_registry():
-    """Every parameter row of the README is the registry's own description (params.describe), so a
-    range changed in the code cannot leave the README stale; and every parameter has a row."""
+def test_parameter_page_is_the_registry():
+    """Every parameter row of docs/parameters.md is the registry's own description (params.describe), so a
+    range changed in the code cannot leave the documentation stale; every parameter has exactly one row; and
+    the page is what analysis/results_page.py generates (scene defaults included)."""
     import re
+    from analysis import results_page
+    regen = "regenerate: /usr/bin/python3 analysis/results_page.py params=docs/parameters.md runs=- out=- readme=-"
     rows = {ln.split("|")[1].strip().strip("`"): ln for ln in P.describe(P.REGISTRY).splitlines()[2:]}
-    with open(os.path.join(ROOT, "README.md")) as f:
-        readme = f.read().splitlines()
+    with open(os.path.join(ROOT, "docs", "parameters.md")) as f:
+        text = f.read()
     found = {}
-    for ln in readme:
+    for ln in text.splitlines():
         m = re.match(r"^\| `([A-Za-z_0-9]+)` \| ", ln)
         if m and m.group(1) in rows:
+            assert m.group(1) not in found, f"{m.group(1)}: two rows; {regen}"
             found[m.group(1)] = ln
-    assert set(found) == set(rows)
+    assert set(found) == set(rows), f"missing: {sorted(set(rows) - set(found))}; {regen}"
     for name, ln in found.items():
-        assert ln == rows[name], name
+        assert ln == rows[name], f"{name}: {regen}"
+    assert text == results_page.parameters_page(), regen

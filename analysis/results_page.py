@@ -1,0 +1,648 @@
+"""The measured results page, the README's status block and the parameter page, from the outputs
+of ``make figures`` (and of ``make stability`` / ``make report`` where they exist).  No YADE.
+
+    /usr/bin/python3 analysis/results_page.py [runs=runs] [report=report] [out=report/results.md]
+                                               [readme=README.md] [params=docs/parameters.md]
+
+Reads (a missing study is reported as "not run", never guessed):
+
+* ``RUNS/verify/{static,pull,cantilever,vibration}/summary.json``: modulus, failure strain,
+  cantilever deflection, energy drift;
+* ``RUNS/glen/fit.json``: Glen n and A error (2D, 3D);
+* ``RUNS/creep_k/k_study.csv``: strain-rate error against the melt period K;
+* ``RUNS/calving/fits.md`` (pooled fits) and ``RUNS/calving/seed*/summary.json``: fragment-size
+  exponents early and late, calving duration, share of single-particle fragments;
+* ``RUNS/fig4/fig4_compare.csv``: particle block against the full-Stokes FEM at 0, 3, 5, 7 yr;
+* ``RUNS/slope/*/summary.json`` and ``manifest.json`` (and ``RUNS/slope/sweep.json`` for the
+  surge-debris exponent of Fig. 3B): classes, critical anchored-fraction bracket, surge speed;
+* ``REPORT/stability.csv`` and ``REPORT/report_*.csv`` (+ ``report_meta.json``) if present;
+* every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
+
+Writes ``out`` (the results page), the block between ``<!-- status:begin -->`` and
+``<!-- status:end -->`` of ``readme``, and ``params`` (every parameter of
+``engines.run.params``, by group, with each scene's changed defaults).  ``-`` skips an output;
+``params=docs/parameters.md runs=- out=- readme=-`` needs no runs.  Bad input: one line, exit 2.
+"""
+import ast
+import csv
+import glob
+import json
+import os
+import re
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+from engines.run import params as P  # noqa: E402
+
+BEGIN, END = "<!-- status:begin -->", "<!-- status:end -->"
+# the paper's values (Åström et al. 2013) that a measured number is compared with
+PAPER_TAU_CALVING = 1.5       # crack branching-merging exponent of the calving fragment sizes (Fig. 3A)
+PAPER_TAU_SURGE = 2.3         # exponent of the surge debris (Fig. 3B)
+PAPER_SURGE_M_PER_DAY = 5.0   # order of the paper's surge speed (Fig. 5)
+PAPER_CALVING_S = (10, 20)    # duration of the paper's calving event (Fig. 2)
+GLEN_N = 3.0
+
+TABLE = {
+    "runs": P.Param("runs", str, "runs", "-", "folder of make figures' run folders ('-': none)", "choice"),
+    "report": P.Param("report", str, "report", "-", "folder of make stability / make report outputs ('-': none)",
+                      "choice"),
+    "out": P.Param("out", str, "report/results.md", "-", "results page to write ('-': skip)", "choice"),
+    "readme": P.Param("readme", str, "README.md", "-", "README whose status block is rewritten ('-': skip)",
+                      "choice"),
+    "params": P.Param("params", str, "-", "-", "parameter page to write, e.g. docs/parameters.md ('-': skip)",
+                      "choice"),
+}
+
+
+class BadInput(Exception):
+    pass
+
+
+# ------------------------------------------------------------------ reading
+def read_json(path):
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        raise BadInput(f"{path}: not readable JSON ({e})") from None
+
+
+def read_csv(path):
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path, newline="") as f:
+            return list(csv.DictReader(f))
+    except (OSError, csv.Error) as e:
+        raise BadInput(f"{path}: not a readable CSV ({e})") from None
+
+
+def num(row, key, path="?"):
+    try:
+        return float(row[key])
+    except (KeyError, TypeError, ValueError):
+        raise BadInput(f"{path}: no number in column/key '{key}'") from None
+
+
+def short_rev(rev):
+    if not rev:
+        return "unknown"
+    dirty = rev.endswith("+dirty")
+    return rev[:7] + ("+dirty" if dirty else "")
+
+
+FIGURE_STUDIES = ("verify", "glen", "creep_k", "calving", "fig4", "slope")   # the folders make figures writes
+
+
+class Runs:
+    """Every manifest of the figure runs (FIGURE_STUDIES) under the runs folder: status and revision per study."""
+
+    def __init__(self, root):
+        self.root = root
+        self.man = {}
+        if root:
+            for p in sorted(q for study in FIGURE_STUDIES
+                            for q in glob.glob(os.path.join(root, study, "**", "manifest.json"), recursive=True)):
+                m = read_json(p)
+                if not isinstance(m, dict):
+                    raise BadInput(f"{p}: not a run manifest")
+                self.man[os.path.relpath(os.path.dirname(p), root)] = m
+
+    def study(self, prefix):
+        return {k: m for k, m in self.man.items() if k == prefix or k.startswith(prefix + os.sep)}
+
+    def state(self, prefix):
+        ms = self.study(prefix)
+        if not ms:
+            return "not run"
+        done = sum(m.get("status") == "complete" for m in ms.values())
+        return f"{done}/{len(ms)} complete"
+
+    def revs(self, prefix):
+        revs = {}
+        for m in self.study(prefix).values():
+            r = short_rev(m.get("git_revision"))
+            revs[r] = revs.get(r, 0) + 1
+        return ", ".join(f"{r} ({n})" for r, n in sorted(revs.items())) or "–"
+
+    def wall(self):
+        return sum(float(m.get("wall_s") or 0) for m in self.man.values())
+
+    def path(self, *parts):
+        return os.path.join(self.root, *parts) if self.root else None
+
+
+# ------------------------------------------------------------------ formatting
+def pct(x, digits=1):
+    return f"{100 * x:+.{digits}f} %"
+
+
+def pm(v, e, digits=2):
+    return f"{v:.{digits}f} ± {e:.{digits}f}"
+
+
+def sigmas(v, e, ref):
+    return abs(v - ref) / e if e and e > 0 else float("inf")
+
+
+def table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+# ------------------------------------------------------------------ studies
+# Each returns (section markdown, status rows [stage, headline, paper, state]); None when not run.
+def verification(R):
+    pre = "verify"
+    s = {k: read_json(R.path(pre, k, "summary.json")) if R.root else None
+         for k in ("static", "pull", "cantilever", "vibration")}
+    if not any(s.values()):
+        return None
+    rows, head = [], []
+    if s["static"]:
+        e = num(s["static"], "E_rel_error", "verify/static")
+        nu = s["static"].get("nu_xz")
+        nu_p = (s["static"].get("nu_lattice_predicted") or {}).get("nu_xz")
+        rows.append(["Young's modulus, 2D bar (`tension.py load=static`)", "E = 1e9 Pa", pct(e)])
+        if nu is not None:
+            rows.append(["Poisson ratio ν_xz", f"{nu_p:.3f} (closed form)" if nu_p else "–", f"{nu:.3f}"])
+        head.append(f"modulus {pct(e)}")
+    if s["pull"]:
+        e = num(s["pull"], "eps_fail_rel_error", "verify/pull")
+        rows.append(["failure strain, 2D bar (`tension.py load=pull`)",
+                     f"ε_c = {s['pull'].get('eps_c_target', float('nan')):g}", pct(e)])
+        head.append(f"failure strain {pct(e)}")
+    if s["cantilever"]:
+        eb = num(s["cantilever"], "rel_error_eb", "verify/cantilever")
+        ti = num(s["cantilever"], "rel_error_timoshenko", "verify/cantilever")
+        rows.append(["cantilever tip deflection (`cantilever.py`)", "Euler–Bernoulli / Timoshenko",
+                     f"{pct(eb)} / {pct(ti)}"])
+        head.append(f"cantilever {pct(eb)} (Euler–Bernoulli)")
+    if s["vibration"]:
+        d = num(s["vibration"], "rel_drift", "verify/vibration")
+        o = num(s["vibration"], "max_rel_oscillation", "verify/vibration")
+        rows.append(["undamped vibration (`vibration.py`)", "energy conserved",
+                     f"drift {d:.1e}; largest excursion {100 * o:.1f} % of the start"])
+        head.append(f"energy drift {d:.1e}")
+    md = ["## Elastic-brittle verification (`make verification`)", "",
+          table(["check", "reference", "measured"], rows), "",
+          f"Runs: `runs/verify/` ({R.state(pre)}; revision {R.revs(pre)})."]
+    status = [["elastic-brittle verification", ", ".join(head), "– (E, ε_c, beam theory)", R.state(pre)]]
+    return "\n".join(md), status
+
+
+def glen(R):
+    fit = read_json(R.path("glen", "fit.json")) if R.root else None
+    if not fit:
+        return None
+    rows, head, ok = [], [], []
+    for d in ("2d", "3d"):
+        if d not in fit:
+            continue
+        f = fit[d]
+        n, ne = num(f, "n", "glen/fit.json"), num(f, "n_err", "glen/fit.json")
+        a = num(f, "A_rel_error", "glen/fit.json")
+        rows.append([d.upper(), f.get("points", "–"), pm(n, ne), f"{GLEN_N:g}", f"{sigmas(n, ne, GLEN_N):.1f}",
+                     pct(a), f"{f.get('c_measured', float('nan')):.2f}"])
+        head.append(f"{d.upper()} n = {pm(n, ne)}, A {pct(a)}")
+        ok.append(sigmas(n, ne, GLEN_N))
+    md = ["## Glen's law (`make glen`)", "",
+          "Uniaxial compression at five stresses, calibrated creep mode; n and A fitted to the steady rates.", "",
+          table(["dim", "stresses", "n", "Glen", "distance from 3 (σ)", "A error (vs requested)",
+                 "lattice constant c measured"], rows), "",
+          f"Runs: `runs/glen/` ({R.state('glen')}; revision {R.revs('glen')}); fit `runs/glen/fit.json`."]
+    state = R.state("glen") + (f"; n within {max(ok):.1f} σ of 3" if ok else "")
+    return "\n".join(md), [["creep: Glen's law", "; ".join(head), "n = 3", state]]
+
+
+def creep_k(R):
+    rows = read_csv(R.path("creep_k", "k_study.csv")) if R.root else None
+    if not rows:
+        return None
+    k_def = P.REGISTRY["melt_period"].default
+    path = "creep_k/k_study.csv"
+    tab, base_wall, at_def = [], None, None
+    for r in rows:
+        k = int(num(r, "K", path))
+        rate, err = num(r, "rate", path), num(r, "err", path)
+        wall = num(r, "wall_s", path)
+        if k == 1:
+            base_wall = wall
+        if k == k_def:
+            at_def = (num(r, "rel_error", path), err / rate, wall)
+        tab.append([k, f"{rate:.3e} ± {err:.1e}", pct(num(r, "rel_error", path)), f"{wall:.1f}",
+                    f"{100 * num(r, 'engine_fraction', path):.0f} %", f"{num(r, 'max_lambda_dt', path):.3f}"])
+    md = ["## Melt period K (`make creep-k`)", "",
+          "2D creep test at the sweep's largest λ; strain rate relative to K = 1 "
+          f"(default K = {k_def}, `melt_period`).", "",
+          table(["K", "strain rate (1/s)", "error vs K = 1", "wall (s)", "creep engine share", "max λKΔt"], tab), ""]
+    head = "–"
+    if at_def:
+        head = f"K = {k_def}: {pct(at_def[0])} vs K = 1 (noise ±{100 * at_def[1]:.0f} %)"
+        if base_wall:
+            head += f", {base_wall / at_def[2]:.1f}× cheaper"
+    md.append(f"Runs: `runs/creep_k/` ({R.state('creep_k')}; revision {R.revs('creep_k')}). Wall times are "
+              "those of the machine that ran them.")
+    return "\n".join(md), [["creep: melt period", head, "–", R.state("creep_k")]]
+
+
+POOLED = re.compile(r"All seeds, (early|late): free exponent ([0-9.]+) ± ([0-9.]+)")
+
+
+def calving(R):
+    if not R.root:
+        return None
+    seeds = sorted(glob.glob(R.path("calving", "seed*", "summary.json")))
+    if not seeds:
+        return None
+    rows, durs, single = [], [], {"early": [], "late": []}
+    for p in seeds:
+        s = read_json(p)
+        name = os.path.basename(os.path.dirname(p))
+        dur = s.get("calving_duration_s")
+        if dur is not None:
+            durs.append(dur)
+        for stage in ("early", "late"):
+            sp = (s.get("spectra") or {}).get(stage)
+            if not sp:
+                continue
+            free = sp.get("free") or {}
+            sizes = sp.get("sizes") or []
+            ones = sum(1 for x in sizes if x == 1) / len(sizes) if sizes else float("nan")
+            single[stage].append(ones)
+            rows.append([name, stage, f"{sp.get('t', float('nan')):.0f}", f"{dur:.1f}" if dur is not None else "–",
+                         sp.get("fragments", "–"), sp.get("largest", "–"),
+                         pm(free.get("tau", float("nan")), free.get("tau_err", float("nan"))), f"{100 * ones:.0f} %"])
+    pooled = {}
+    fits = R.path("calving", "fits.md")
+    if os.path.exists(fits):
+        with open(fits) as f:
+            for m in POOLED.finditer(f.read()):
+                pooled[m.group(1)] = (float(m.group(2)), float(m.group(3)))
+    md = ["## Calving (Figs. 2, 3A; `make fig2 fig3a`)", "",
+          "`calving.py` at its defaults, one run per seed; fragment sizes early and at the end, with the free "
+          "maximum-likelihood fit of the paper's Eq. 2.", "",
+          table(["run", "stage", "t (s)", "calving duration (s)", "fragments", "largest", "free exponent",
+                 "single particles"], rows), ""]
+    head = []
+    for stage in ("early", "late"):
+        if stage in pooled:
+            v, e = pooled[stage]
+            md.append(f"- Pooled over the seeds, {stage}: free exponent {pm(v, e)} against the paper's "
+                      f"{PAPER_TAU_CALVING} ({sigmas(v, e, PAPER_TAU_CALVING):.0f} σ away; `runs/calving/fits.md`).")
+            head.append(f"exponent {stage} {pm(v, e)}")
+    if durs:
+        md.append("- Calving duration (first fracture to 90 % of the bonds broken): "
+                  f"{min(durs):.1f}–{max(durs):.1f} s "
+                  f"against the paper's {PAPER_CALVING_S[0]}–{PAPER_CALVING_S[1]} s.")
+        head.append(f"duration {min(durs):.1f}–{max(durs):.1f} s")
+    for stage in ("early", "late"):
+        if single[stage]:
+            md.append(f"- Single-particle fragments, {stage}: {100 * min(single[stage]):.0f}–"
+                      f"{100 * max(single[stage]):.0f} % of the count.")
+    md += ["", f"Runs: `runs/calving/` ({R.state('calving')}; revision {R.revs('calving')})."]
+    state = R.state("calving")
+    if "early" in pooled:
+        v, e = pooled["early"]
+        state += f"; early exponent {sigmas(v, e, PAPER_TAU_CALVING):.0f} σ from the paper"
+    paper = f"exponent {PAPER_TAU_CALVING}; {PAPER_CALVING_S[0]}–{PAPER_CALVING_S[1]} s"
+    return "\n".join(md), [["water and calving (Figs. 2, 3A)", "; ".join(head), paper, state]]
+
+
+def fig4(R):
+    path = R.path("fig4", "fig4_compare.csv") if R.root else None
+    rows = read_csv(path) if path else None
+    if not rows:
+        return None
+    tab, hs, ae = [], [], []
+    for r in rows:
+        t = num(r, "t_years", "fig4_compare.csv")
+        h, w, a = (num(r, k, "fig4_compare.csv") for k in ("height_diff_pct", "width_diff_pct", "area_error"))
+        tab.append([f"{t:g}", f"{num(r, 'height_particle_m', 'fig4'):.2f} / {num(r, 'height_fem_m', 'fig4'):.2f}",
+                    f"{h:+.1f} %", f"{num(r, 'base_width_particle_m', 'fig4'):.2f} / "
+                    f"{num(r, 'base_width_fem_m', 'fig4'):.2f}", f"{w:+.1f} %", f"{100 * a:.1f} %"])
+        hs.append(f"{h:+.1f}")
+        ae.append(f"{100 * a:.1f}")
+    times = "/".join(f"{num(r, 't_years', 'fig4'):g}" for r in rows)
+    md = ["## Continuum benchmark (Fig. 4; `make fig4`)", "",
+          "`spreading.py` at its defaults against the full-Stokes Glen FEM (`analysis/stokes_spreading.py`) on the "
+          "same effective block; area error = area inside exactly one outline / block area.", "",
+          table(["t (yr)", "height particle / FEM (m)", "diff", "base width particle / FEM (m)", "diff",
+                 "area error"], tab), "",
+          f"Runs: `runs/fig4/particles` ({R.state('fig4')}; revision {R.revs('fig4')}); table "
+          "`runs/fig4/fig4_compare.csv`."]
+    head = f"height {', '.join(hs)} % and area error {', '.join(ae)} % at {times} yr"
+    return "\n".join(md), [["continuum benchmark (Fig. 4)", head, "– (FEM reference)", R.state("fig4")]]
+
+
+def slope(R):
+    if not R.root:
+        return None
+    from analysis.slope_plots import critical_bracket
+    runs = []
+    for p in sorted(glob.glob(R.path("slope", "*", "summary.json"))):
+        d = os.path.dirname(p)
+        s, m = read_json(p), read_json(os.path.join(d, "manifest.json"))
+        if m is None:
+            raise BadInput(f"{d}: summary.json without manifest.json")
+        par = m.get("parameters", {})
+        val = lambda k: (par.get(k) or {}).get("value")  # noqa: E731
+        cls = (s.get("classification") or {}).get("class")
+        runs.append({"name": os.path.basename(d), "f": val("anchor_fraction"), "seed": val("seed"),
+                     "creep": bool(val("creep")), "cls": cls, "status": m.get("status"),
+                     "t_switch": (s.get("classification") or {}).get("t_switch"),
+                     "v": (s.get("com_velocity") or {}).get("last_tenth_m_per_day"),
+                     "fractured": (s.get("creep") or {}).get("fractured"),
+                     "a": val("a"), "t_end": val("t_end"), "D": val("local_damping")})
+    if not runs:
+        return None
+    main = [r for r in runs if r["creep"]] or runs
+    crit = critical_bracket(main)
+    tab = []
+    for r in sorted(runs, key=lambda r: (not r["creep"], r["f"], r["seed"])):
+        tab.append([r["name"], f"{r['f']:g}", r["seed"], "on" if r["creep"] else "off", r["cls"],
+                    f"{r['t_switch']:.1f}" if r["t_switch"] is not None else "–",
+                    f"{r['v']:.2f}" if r["v"] is not None else "–",
+                    r["fractured"] if r["creep"] and r["fractured"] is not None else "–", r["status"]])
+    lo, hi = crit["critical_bracket"]
+    surge_v = [r["v"] for r in main if r["cls"] == "surging" and r["f"] == min(x["f"] for x in main)]
+    sweep = read_json(R.path("slope", "sweep.json")) or {}
+    f3b = sweep.get("fig3b") or {}
+    a = sorted({r["a"] for r in main})
+    te = sorted({r["t_end"] for r in main})
+    dd = sorted({r["D"] for r in main})
+    md = ["## Slope and surge (Figs. 5–7, 3B; `make fig5 fig6 fig7 fig3b`)", "",
+          f"`slope.py` sweep of the anchored fraction f of the lower base (`data/slope_anchors.table`; a = "
+          f"{', '.join(f'{x:g}' for x in a)} m, t_end = {', '.join(f'{x:g}' for x in te)} s, local damping D = "
+          f"{', '.join(f'{x:g}' for x in dd)}). Speed: centre of mass over the last tenth of the run, in "
+          "physical m/day (simulated s × A/A_phys).", "",
+          table(["run", "f", "seed", "creep", "class", "switch (s)", "speed (m/day)", "bonds fractured", "status"],
+                tab), ""]
+    classes = sorted({r["cls"] for r in main if r["cls"]})
+    md.append(f"- Classes seen (creep on): {', '.join(classes)}.")
+    if lo is not None and hi is not None:
+        md.append(f"- Critical anchored fraction for quiescence over the run: in ({lo:g}, {hi:g}] "
+                  f"(all runs surge from the start up to f = {crit['all_surging_up_to']}).")
+    if surge_v:
+        md.append(f"- Surge speed of the least-anchored creep-on runs: "
+                  f"{', '.join(f'{v:.2f}' for v in surge_v)} m/day (paper: of order {PAPER_SURGE_M_PER_DAY:g}).")
+    if f3b.get("tau") is not None:
+        md.append(f"- Surge debris (Fig. 3B, runs {', '.join(f3b.get('runs', []))}; {f3b.get('fragments')} "
+                  f"fragments): τ = {pm(f3b['tau'], f3b['tau_err'])} against the paper's {PAPER_TAU_SURGE} "
+                  f"({sigmas(f3b['tau'], f3b['tau_err'], PAPER_TAU_SURGE):.0f} σ; `runs/slope/sweep.json`).")
+    md += ["", f"Runs: `runs/slope/` ({R.state('slope')}; revision {R.revs('slope')})."]
+    head = []
+    if lo is not None and hi is not None:
+        head.append(f"critical anchored fraction in ({lo:g}, {hi:g}]")
+    if surge_v:
+        head.append(f"surge {sum(surge_v) / len(surge_v):.2f} m/day")
+    status = [["slope and surge (Figs. 5–7)", "; ".join(head) + f"; classes: {', '.join(classes)}",
+               f"surge ≈ {PAPER_SURGE_M_PER_DAY:g} m/day", R.state("slope")]]
+    if f3b.get("tau") is not None:
+        status.append(["surge debris (Fig. 3B)", f"τ = {pm(f3b['tau'], f3b['tau_err'])}", f"τ = {PAPER_TAU_SURGE}",
+                       f"{sigmas(f3b['tau'], f3b['tau_err'], PAPER_TAU_SURGE):.0f} σ from the paper"])
+    return "\n".join(md), status
+
+
+def stability(report):
+    path = os.path.join(report, "stability.csv") if report else None
+    rows = read_csv(path) if path else None
+    if not rows:
+        return None
+    verdicts = {}
+    for r in rows:
+        v = r["verdict"].split(" (")[0]
+        verdicts[v] = verdicts.get(v, 0) + 1
+    head, md_lines = [], []
+    for grp, label in (("dt/limit", "2D"), ("dt/limit 3D", "3D")):
+        over = [r for r in rows if r["group"] == grp and "(override)" in r["case"] and r["dt_over_limit"]]
+        ok = [float(r["dt_over_limit"]) for r in over if r["verdict"] == "stable"]
+        bad = [float(r["dt_over_limit"]) for r in over if r["verdict"] != "stable"]
+        if ok:
+            s = f"largest stable dt {max(ok):g}× the guard's limit ({label})"
+            above = [x for x in bad if x > max(ok)]
+            if above:
+                s += f", first not stable {min(above):g}×"
+            head.append(f"{max(ok):g}× ({label})")
+            md_lines.append("- " + s + ".")
+    missed = [r for r in rows if r["verdict"].startswith("MISSED")]
+    for r in missed:
+        md_lines.append(f"- MISSED: {r['group']} {r['case']}: {r['verdict']}.")
+    counts = ", ".join(f"{n} {v}" for v, n in sorted(verdicts.items()))
+    md = ["## Stability matrix (`make stability`)", "", f"{len(rows)} cases: {counts}.", *md_lines, "",
+          f"Table: `{path}` (and `stability.md` beside it); it records no revision."]
+    status = [["stability (`make stability`)", "largest stable dt " + ", ".join(head), "–",
+               f"{len(rows)} cases, {len(missed)} missed"]]
+    return "\n".join(md), status
+
+
+def error_report(report):
+    if not report:
+        return None
+    files = sorted(glob.glob(os.path.join(report, "report_*.csv")))
+    if not files:
+        return None
+    meta = read_json(os.path.join(report, "report_meta.json")) or {}
+    measured = meta.get("measured") or {}
+    tab, head = [], []
+    for p in files:
+        rows = read_csv(p)
+        if not rows:
+            continue
+        name = rows[0].get("verification") or os.path.basename(p)[7:-4]
+        base = [r for r in rows if r.get("knob") == "base"]
+        done = [r for r in rows if r.get("status") == "complete" and r.get("error") not in ("", None)]
+        if not done:
+            continue
+        best = min(done, key=lambda r: abs(float(r["error"])))
+        b = base[0] if base else None
+        sig = lambda r: f" ± {100 * float(r['sigma']):.1f}" if r.get("sigma") else ""  # noqa: E731
+        bt = f"{pct(float(b['error']))}{sig(b)} ({float(b['wall_s']):.1f} s)" if b and b.get("error") else "–"
+        knob = "base" if best.get("knob") == "base" else f"{best.get('knob')} = {best.get('value')}"
+        rev = short_rev((measured.get(name) or {}).get("rev") or meta.get("rev"))
+        tab.append([name, bt, f"{pct(float(best['error']))}{sig(best)} ({knob}, {float(best['wall_s']):.1f} s)",
+                    len(rows), rev])
+        if b and b.get("error"):
+            head.append(f"{name} {pct(float(b['error']))}")
+    md = ["## Error against run time (`make report`)", "",
+          "Base-case error of each verification against its outside reference, and the smallest error any measured "
+          "setting reached (one knob at a time; `report/report.md` has the plots and the cheapest setting per target).",
+          "", table(["verification", "base case", "smallest measured", "rows", "revision"], tab)]
+    return "\n".join(md), [["error report (`make report`)", "base: " + ", ".join(head), "–",
+                            f"revision {short_rev(meta.get('rev'))}"]]
+
+
+# ------------------------------------------------------------------ outputs
+def results(runs, report):
+    R = Runs(runs)
+    parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
+    parts += [stability(report), error_report(report)]
+    names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
+             "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
+             "stability (make stability)", "error report (make report)"]
+    revs = {}
+    for m in R.man.values():
+        r = short_rev(m.get("git_revision"))
+        revs[r] = revs.get(r, 0) + 1
+    src = ", ".join(f"{r} ({n} runs)" for r, n in sorted(revs.items())) or "none"
+    return R, parts, names, src
+
+
+def results_page(runs, report, parts, names, src, R):
+    hours = R.wall() / 3600
+    md = ["# Measured results", "",
+          "Generated by `make results` (`analysis/results_page.py`) from the outputs of `make figures`; do not edit by "
+          "hand. Every number below is read from a run folder or a table a make target wrote.", "",
+          f"- Runs folder: `{runs}` ({len(R.man)} run folders; their manifests' git revision: {src}; "
+          "`+dirty` = uncommitted changes in that checkout). Sum of the runs' wall times: "
+          f"{hours:.2f} h (several ran at a time).",
+          f"- Reports folder: `{report}`.", ""]
+    missing = [n for n, p in zip(names, parts) if p is None]
+    if missing:
+        md += ["Not run (no outputs found): " + "; ".join(missing) + ".", ""]
+    md += ["## Summary", "", status_table(parts), ""]
+    for p in parts:
+        if p:
+            md += [p[0], ""]
+    return "\n".join(md).rstrip() + "\n"
+
+
+def status_table(parts):
+    rows = [r for p in parts if p for r in p[1]]
+    return table(["stage", "headline", "paper", "state"], rows)
+
+
+def status_block(parts, src):
+    return "\n".join([BEGIN, "", status_table(parts), "",
+                      f"Generated by `make results` from the runs of `make figures` (git revision {src}); "
+                      "the full page with every number: [report/results.md](report/results.md).", "", END])
+
+
+def write(path, text):
+    d = os.path.dirname(path)
+    if d:
+        os.makedirs(d, exist_ok=True)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def update_readme(path, block):
+    if not os.path.exists(path):
+        raise BadInput(f"{path}: no such README")
+    with open(path) as f:
+        text = f.read()
+    i, j = text.find(BEGIN), text.find(END)
+    if i < 0 or j < i:
+        raise BadInput(f"{path}: no '{BEGIN}' ... '{END}' block to replace")
+    write(path, text[:i] + block + text[j + len(END):])
+
+
+# ------------------------------------------------------------------ parameter page
+GROUPS = [("RUN", "Run control"), ("BLOCK", "Block geometry"), ("ICE", "Ice: bonds, fracture, damping"),
+          ("ENV", "Environment: gravity, tilt, floor"),
+          ("CREEP", "Creep: melting and refreezing (with `creep` and the `relax_*` options)"),
+          ("WATER", "Water: buoyancy and drag (with `water`)"), ("SLOPE", "Slope bed and overburden")]
+
+
+def fmt_default(d):
+    return f"{d:g}" if isinstance(d, float) else repr(d) if isinstance(d, str) else str(d)
+
+
+def scene_tables():
+    """Each scene's ``TABLE = params.select(...)``, read without importing the scene (a scene imports
+    YADE): the groups and extra names it selects, and the defaults it changes."""
+    out = {}
+    for path in sorted(glob.glob(os.path.join(ROOT, "yade_scripts", "*.py"))):
+        with open(path) as f:
+            tree = ast.parse(f.read(), path)
+        for node in tree.body:
+            if (isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "TABLE" for t in node.targets)
+                    and isinstance(node.value, ast.Call) and node.value.args):
+                try:
+                    terms = terms_of(node.value.args[0], path)
+                    changed = {k.arg: ast.literal_eval(k.value) for k in node.value.keywords}
+                except ValueError:
+                    raise BadInput(f"{path}: TABLE = params.select(...) is not made of params groups, "
+                                   "name lists and literal defaults") from None
+                out[os.path.basename(path)] = (terms, changed)
+    return out
+
+
+def terms_of(node, path):
+    """['RUN', 'BLOCK', ..., 'creep', ...]: the groups (upper case) and names summed in a select()."""
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add):
+        return terms_of(node.left, path) + terms_of(node.right, path)
+    if isinstance(node, ast.Attribute) and getattr(node.value, "id", None) == "params":
+        return [node.attr]
+    if isinstance(node, ast.List):
+        return [ast.literal_eval(e) for e in node.elts]
+    raise ValueError(path)
+
+
+def parameters_page():
+    reg = P.REGISTRY
+    md = ["# Parameters", "",
+          "Generated from `engines/run/params.py` (`params.describe`) by "
+          "`/usr/bin/python3 analysis/results_page.py params=docs/parameters.md runs=- out=- readme=-` (also run by "
+          "`make results`); `tests/test_fuzz.py` checks that every row equals the registry. Do not edit by hand.", "",
+          "Every parameter has one definition with its unit, default, range and source. A scene selects groups of "
+          "them and a few names (`params.select`), and may change a default (last section); the manifest records "
+          "the value used. Bad input stops a run before anything is written, with one line naming the parameter "
+          "and exit status 2.", ""]
+    seen = set()
+    for g, title in GROUPS:
+        names = list(getattr(P, g))
+        if g == "CREEP":
+            names = ["creep"] + names + [n for n in reg if n.startswith("relax_")]
+        if g == "WATER":
+            names = ["water"] + names
+        names = [n for n in names if n in reg and n not in seen]
+        seen.update(names)
+        md += [f"## {title} (`params.{g}`)", "", P.describe({n: reg[n] for n in names}), ""]
+    rest = [n for n in reg if n not in seen]
+    md += ["## Scene-specific (verification and paper scenes)", "", P.describe({n: reg[n] for n in rest}), ""]
+    md += ["## Scenes: what each selects and the defaults it changes", "",
+           "| scene | selects | defaults changed from the registry |", "|---|---|---|"]
+    for scene, (terms, changed) in scene_tables().items():
+        sel = " + ".join(t if t.isupper() else f"`{t}`" for t in terms)
+        ch = ", ".join(f"`{k}={fmt_default(v)}`" for k, v in changed.items())
+        md.append(f"| `yade_scripts/{scene}` | {sel} | {ch or '–'} |")
+    return "\n".join(md) + "\n"
+
+
+# ------------------------------------------------------------------ main
+def main(argv=None):
+    try:
+        v, _ = P.parse(TABLE, argv)
+    except P.ParamError as e:
+        P.fail(e)
+    skip = lambda k: v[k] == "-"  # noqa: E731
+    try:
+        runs = None if skip("runs") else v["runs"]
+        report = None if skip("report") else v["report"]
+        if runs is not None and not os.path.isdir(runs):
+            raise BadInput(f"runs={runs}: no such folder (make figures writes runs/)")
+        if not (skip("out") and skip("readme")):
+            R, parts, names, src = results(runs, report)
+            if not any(parts):
+                raise BadInput(f"nothing to report: no outputs of make figures under runs={runs}")
+            if not skip("out"):
+                write(v["out"], results_page(runs, report, parts, names, src, R))
+            if not skip("readme"):
+                update_readme(v["readme"], status_block(parts, src))
+        if not skip("params"):
+            write(v["params"], parameters_page())
+    except BadInput as e:
+        P.fail(e)
+    except (KeyError, TypeError, ValueError, AttributeError) as e:   # a file of an unexpected shape
+        P.fail(f"malformed input under runs={v['runs']} / report={v['report']}: {type(e).__name__}: {e}")
+
+
+if __name__ == "__main__":
+    main()
