@@ -243,7 +243,7 @@ def fail(err):
 
 
 def describe(table):
-    """Markdown rows for the README: name, unit, default, range, meaning, source."""
+    """Markdown rows for docs/parameters.md: name, unit, default, range, meaning, source."""
     rows = ["| name | unit | default | range | meaning | source |", "|---|---|---|---|---|---|"]
     for p in table.values():
         d = p.default
@@ -268,7 +268,7 @@ P("A_phys", float, 2.4e-24, "Pa^-3 s^-1", "rate factor of real ice, for physical
   "Cuffey & Paterson 2010, ice at 0 C", lo=0, hi=1e-10, lo_open=True)
 P("creep_mode", str, "calibrated", "-", "calibrated: A is the measured Glen A; raw: lambda = 2 A E^2 U/V as written",
   "choice", choices=("calibrated", "raw"))
-P("melt_period", int, 20, "steps", "K: steps between melt/refreeze passes", "creep K study (README)",
+P("melt_period", int, 20, "steps", "K: steps between melt/refreeze passes", "creep K study (make creep-k, report/results.md)",
   lo=1, hi=100000)
 P("refreeze_rate", float, 0.01, "1/s", "lambda_f: rate at which touching unbonded pairs refreeze", "choice "
   "(slow against a 10-20 s calving event; test_refreezing_rate checks the rate)", lo=0, hi=1e6)
@@ -279,7 +279,7 @@ P("relax_break_stretch", float, 0.0, "-", "relax mode: a melted bond that would 
   "breaks instead (neighbour exchange; 0 = never)", "choice (spreading: base bonds reach 1.4 a by 3 yr)", lo=0, hi=5)
 P("relax_flip", float, 0.0, "rad", "relax mode (2D): a bond whose two triangles' opposite angles sum to more "
   "than pi + this is replaced by the other diagonal of their quadrilateral (Delaunay flip: neighbour exchange "
-  "without losing the bond; 0 = never)", "choice (spreading: tried for Fig. 4's order-1 strain, README)",
+  "without losing the bond; 0 = never)", "choice (spreading: tried for Fig. 4's order-1 strain, docs/notebook.md)",
   lo=0, hi=1.0)
 P("relax_volume", str, "linear", "-", "relax mode: the volumetric strain kept by linear trace removal (small "
   "strain) or by each particle's bonded-triangle rest area (area; 2D, finite strain)",
