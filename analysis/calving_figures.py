@@ -1,40 +1,49 @@
 #!/usr/bin/python3
 """The paper's Fig. 2 (calving snapshots) and Fig. 3A (fragment-size spectra).
 
-    calving_figures.py fig2=figures/fig2_calving.png fig3a=figures/fig3a_fragments.png \
-        table=runs/calving/fits.md RUN [RUN ...]
+    calving_figures.py fig2=figures/fig2_calving.png [times=0,1,2,5,10,40] RUN
+    calving_figures.py fig3a=figures/fig3a_fragments.png table=runs/calving/fits.md RUN [RUN ...]
 
-RUN are output folders of ``yade_scripts/calving.py`` (one per seed).  Fig. 2
-shows the first run's snapshots, particles coloured by fragment (connected
-component of the intact-bond graph; single particles grey), with the water line
-and the sea floor.  Fig. 3A shows, for every run, the log-binned n(s) early in the
-event and at the end, and the Eq. 2 line n(s) ~ s^-tau exp(-s/s0) with the
-theory exponent tau = (2D-1)/D and s0 fitted to all runs' late fragments
-(maximum likelihood, analysis/powerlaw_fit.py).  The table lists each run's
-calving duration and the fits (exponent fixed and free, with standard errors).
+RUN are complete output folders of ``yade_scripts/calving.py`` (one per seed).
+Fig. 2 shows the first run's snapshots (those nearest ``times``, else all),
+particles coloured by fragment (connected component of the intact-bond graph;
+single particles grey), with the water line and the sea floor.  Fig. 3A shows,
+for every run, the log-binned n(s) early in the event (the snapshot nearest the
+run's ``early_time``) and at the end, and the Eq. 2 line n(s) ~ s^-tau exp(-s/s0)
+with the theory exponent tau = (2D-1)/D and s0 fitted to all runs' late fragments
+(maximum likelihood, analysis/powerlaw_fit.py).  The table (printed, and written
+to ``table``) lists each run's calving duration and the fits (exponent fixed and
+free, with standard errors).  Bad arguments: one line naming the parameter, exit 2.
 Imports no YADE.
 """
-import json
 import os
 import sys
 
 import numpy as np
-import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import fragments, powerlaw_fit  # noqa: E402
+from analysis.run_folder import RunFolder, RunFolderError, read_snapshot, split_argv  # noqa: E402
+from engines.run import params  # noqa: E402
+
+PARAMS = {
+    "fig2": params.Param("fig2", str, "", "-", "Fig. 2 image of the first RUN's snapshots (empty: not drawn)",
+                         "choice"),
+    "times": params.Param("times", list, [], "s", "Fig. 2: simulated times, each shown by the nearest snapshot "
+                          "(empty: every snapshot)", "choice (make fig2: 0,1,2,5,10,40)", lo=0, hi=1e9),
+    "fig3a": params.Param("fig3a", str, "", "-", "Fig. 3A image of the fragment spectra of every RUN "
+                          "(empty: not drawn)", "choice"),
+    "table": params.Param("table", str, "", "-", "Fig. 3A: markdown file of the fits (empty: printed only)",
+                          "choice"),
+}
+
+
+CALVING_PARAMS = ("dim", "seed", "Lx", "Lz", "water_level", "early_time")    # what the figures read
 
 
 def _snapshots(run):
-    idx = pd.read_csv(os.path.join(run, "snapshots", "snapshots.csv"))
-    return [(float(r["t"]), os.path.join(run, "snapshots", r["particles"]), os.path.join(run, "snapshots", r["bonds"]))
-            for _, r in idx.iterrows()]
-
-
-def run_parameters(run):
-    """The run's parameter values from its manifest ({name: {value, unit, given}})."""
-    man = json.load(open(os.path.join(run, "manifest.json")))
-    return man, {k: (v["value"] if isinstance(v, dict) and "value" in v else v) for k, v in man["parameters"].items()}
+    """[(t, particles_csv, bonds_csv)] of every snapshot of a RunFolder."""
+    return [(run.snapshot_time(k), *run.snapshot_files(k)) for k in range(len(run))]
 
 
 def eq2_pmf(s, tau, s0, s_min=1, s_max=10 ** 6):
@@ -60,9 +69,10 @@ def plot_fig2(run, path, times=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    man, par = run_parameters(run)
+    run = RunFolder(run) if not isinstance(run, RunFolder) else run
+    par = run.params
     snaps = _snapshots(run)
-    if times is not None:
+    if times:
         snaps = [min(snaps, key=lambda s: abs(s[0] - t)) for t in times]
     n = len(snaps)
     cols = min(n, 3)
@@ -71,12 +81,15 @@ def plot_fig2(run, path, times=None):
     rng = np.random.default_rng(0)
     palette = plt.get_cmap("tab20")(np.arange(20))
     xs = []
+    loaded = []
     for t, pcsv, bcsv in snaps:
-        xs.append(pd.read_csv(pcsv)["x"].to_numpy())
+        snap = read_snapshot(pcsv, bcsv)
+        loaded.append((t, snap))
+        xs.append(snap.pos[:, 0])
     xlo, xhi = min(x.min() for x in xs) - 3, max(x.max() for x in xs) + 3
-    for ax, (t, pcsv, bcsv) in zip(axes.ravel(), snaps):
-        p = pd.read_csv(pcsv)
-        fr = fragments.fragments_from_snapshot(pcsv, bcsv)
+    for ax, (t, snap) in zip(axes.ravel(), loaded):
+        x, z, r0 = snap.pos[:, 0], snap.pos[:, 2], snap.radius[0]
+        fr = fragments.fragments_of(snap)
         order = np.argsort(-fr.counts)
         colour_of = np.empty((len(fr.counts), 4))
         for rank, lab in enumerate(order):
@@ -84,13 +97,13 @@ def plot_fig2(run, path, times=None):
         rng.shuffle(palette[1:])
         c = colour_of[fr.labels]
         # marker size in points^2 so discs of diameter 2r roughly touch
-        ax.scatter(p["x"], p["z"], s=8, c=c, linewidths=0)
+        ax.scatter(x, z, s=8, c=c, linewidths=0)
         ax.axhline(par["water_level"], color="tab:blue", lw=1.2)
         ax.axhspan(-5, par["water_level"], color="tab:blue", alpha=0.08, lw=0)
-        zf = p["z"].min() - p["radius"].iloc[0]
-        ax.axhline(0.0 - p["radius"].iloc[0] if zf > -1 else zf, color="saddlebrown", lw=2)
+        zf = z.min() - r0
+        ax.axhline(0.0 - r0 if zf > -1 else zf, color="saddlebrown", lw=2)
         ax.set_xlim(xlo, xhi)
-        ax.set_ylim(-2, max(par["Lz"] + 3, p["z"].max() + 2))
+        ax.set_ylim(-2, max(par["Lz"] + 3, z.max() + 2))
         ax.set_aspect("equal")
         big = int(fr.counts.max())
         ax.set_title(f"t = {t:.0f} s: {fr.n_fragments} fragments, largest {big}", fontsize=9)
@@ -105,12 +118,12 @@ def plot_fig2(run, path, times=None):
 
 
 def spectra(run, early_time):
-    snaps = _snapshots(run)
-    early = min(snaps, key=lambda s: abs(s[0] - early_time))
-    late = snaps[-1]
+    """{"early": (t, sizes), "late": (t, sizes)}: fragment sizes (particles) of the snapshot
+    nearest ``early_time`` and of the last one."""
+    run = RunFolder(run) if not isinstance(run, RunFolder) else run
     out = {}
-    for label, (t, pcsv, bcsv) in (("early", early), ("late", late)):
-        out[label] = (t, fragments.fragments_from_snapshot(pcsv, bcsv).counts)
+    for label, k in (("early", run.nearest_snapshot(early_time)), ("late", -1)):
+        out[label] = (run.snapshot_time(k), fragments.fragments_of(run.snapshot(k)).counts)
     return out
 
 
@@ -124,8 +137,8 @@ def plot_fig3a(runs, path, table_path=None):
     dim = None
     ys = []
     for k, run in enumerate(runs):
-        man, par = run_parameters(run)
-        summ = json.load(open(os.path.join(run, "summary.json")))
+        run = RunFolder(run) if not isinstance(run, RunFolder) else run
+        man, par, summ = run.manifest, run.params, run.summary
         dim = par["dim"]
         tau = powerlaw_fit.theory_exponent(dim)
         sp = spectra(run, par["early_time"])
@@ -137,7 +150,7 @@ def plot_fig3a(runs, path, table_path=None):
                       color="tab:orange" if label == "early" else "tab:blue", ms=5,
                       label=f"seed {par['seed']} {label} (t = {t:.0f} s)")
             r = fit_row(sizes, tau)
-            r.update(run=run, seed=par["seed"], stage=label, t=t,
+            r.update(run=run.path, seed=par["seed"], stage=label, t=t,
                      duration=summ.get("calving_duration_s"), wall=man.get("wall_s"))
             rows.append(r)
             pooled[label].extend(int(s) for s in sizes)
@@ -193,20 +206,43 @@ def plot_fig3a(runs, path, table_path=None):
     return text
 
 
+def check_runs(paths):
+    """RunFolders of the paths; raises ParamError ('RUN') unless each is a complete calving run
+    with a summary and snapshots."""
+    if not paths:
+        raise params.ParamError("RUN", "give at least one calving run folder")
+    runs = []
+    for path in paths:
+        run = RunFolder(path)
+        try:
+            if not run.has_summary():
+                raise RunFolderError(f"{path} has no summary.json (run not complete)")
+            run.require_complete()
+            run.summary
+            if len(run) == 0:
+                raise RunFolderError(f"run {path} has no snapshots")
+            missing = [k for k in CALVING_PARAMS if k not in run.params]
+            if missing:
+                raise RunFolderError(f"run {path} is not a calving run (no parameter {missing[0]})")
+        except RunFolderError as e:
+            raise params.ParamError("RUN", str(e)) from None
+        runs.append(run)
+    return runs
+
+
 def main(argv):
-    kw = dict(a.split("=", 1) for a in argv if "=" in a)
-    runs = [a for a in argv if "=" not in a]
-    if not runs:
-        sys.exit("calving_figures.py: give at least one calving run folder")
-    for r in runs:
-        if not os.path.exists(os.path.join(r, "summary.json")):
-            sys.exit(f"calving_figures.py: {r} has no summary.json (run not complete)")
-    if "fig2" in kw:
-        times = [float(x) for x in kw["times"].split(",")] if "times" in kw else None
-        plot_fig2(runs[0], kw["fig2"], times)
-    if "fig3a" in kw:
-        print(plot_fig3a(runs, kw["fig3a"], kw.get("table")))
+    paths, words = split_argv(argv)
+    try:
+        kw, _ = params.parse(PARAMS, words)
+        runs = check_runs(paths)
+    except params.ParamError as e:
+        params.fail(e)
+    if kw["fig2"]:
+        plot_fig2(runs[0], kw["fig2"], kw["times"])
+    if kw["fig3a"]:
+        print(plot_fig3a(runs, kw["fig3a"], kw["table"]))
+    return 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    sys.exit(main(sys.argv[1:]))

@@ -1,172 +1,53 @@
-"""Fragment identification and fragment-size distributions.
+"""Fragments of a snapshot and fragment-size distributions.
 
-A *fragment* is a connected component of the graph whose vertices are
+A *fragment* is a connected component of the graph whose vertices are the
 particles and whose edges are the intact (unbroken) cohesive bonds
-(design notes, section 3).  Isolated particles are fragments of size 1.
-Fragment size ``s`` is either a particle count (dimensionless) or a mass
-in kg.
+(:func:`engines.model.graph.components`); isolated particles are fragments of
+size 1.  Fragment size ``s`` is either a particle count (dimensionless) or a
+mass in kg.
 
-Snapshots follow the project contract (design notes, section 4): a pair of
-CSV files, particles with header ``id,x,y,z,radius,mass,vx,vy,vz`` (SI
-units: m, kg, m/s) and intact bonds with header ``id1,id2``.  Particle ids
-need not be contiguous; they are mapped to indices ``0..N-1`` in the order
-of the particles file.
+Snapshots are the runner's pairs of CSV files (``NNNN_particles.csv`` with
+``id,x,y,z,radius,mass,vx,vy,vz`` in m, kg, m/s and ``NNNN_bonds.csv`` with the
+``id1,id2`` of the intact bonds), read by :mod:`analysis.run_folder`; particle
+ids need not be contiguous and are mapped to indices ``0..N-1`` in file order.
 
-Pure Python (numpy/scipy/pandas); never imports YADE.
+numpy/scipy/pandas only; never imports YADE.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
-PARTICLE_COLUMNS = ("id", "x", "y", "z", "radius", "mass", "vx", "vy", "vz")
-BOND_COLUMNS = ("id1", "id2")
-
-
-def _as_bonds(n_particles: int, bonds) -> np.ndarray:
-    """Validate ``bonds`` as an (m, 2) int array of indices in [0, n_particles)."""
-    b = np.asarray(bonds if bonds is not None else np.empty((0, 2)), dtype=np.int64)
-    if b.size == 0:
-        return np.empty((0, 2), dtype=np.int64)
-    if b.ndim != 2 or b.shape[1] != 2:
-        raise ValueError(f"bonds must have shape (m, 2), got {b.shape}")
-    if b.min() < 0 or b.max() >= n_particles:
-        raise ValueError(f"bond index out of range [0, {n_particles})")
-    return b
+from analysis.run_folder import Snapshot, read_snapshot
+from engines.model.graph import components
 
 
 def fragment_labels(n_particles: int, bonds) -> np.ndarray:
-    """Label each particle with the fragment (connected component) it belongs to.
+    """Fragment (connected component) of each particle.
 
-    Parameters
-    ----------
-    n_particles : int
-        Number of particles N (graph vertices ``0..N-1``).
-    bonds : array_like, shape (m, 2)
-        Intact bonds as pairs of particle *indices*.  Duplicates and
-        self-loops are harmless.
-
-    Returns
-    -------
-    labels : ndarray of int, shape (N,)
-        Fragment label in ``0..k-1`` for each particle (k = number of
-        fragments); isolated particles get a label of their own.
+    ``bonds``: (m, 2) intact bonds as particle *indices* in [0, n_particles);
+    duplicates and self-loops are harmless.  Returns (N,) int labels ``0..k-1``
+    (k fragments) in the order of each fragment's first particle; isolated
+    particles get a label of their own.  Bad input raises ValueError.
     """
-    n = int(n_particles)
-    if n < 0:
-        raise ValueError("n_particles must be >= 0")
-    if n == 0:
-        return np.empty(0, dtype=np.int64)
-    b = _as_bonds(n, bonds)
-    adj = coo_matrix((np.ones(len(b), dtype=np.int8), (b[:, 0], b[:, 1])), shape=(n, n))
-    _, labels = connected_components(adj, directed=False)
-    return labels.astype(np.int64)
+    return components(n_particles, bonds)[0]
 
 
 def fragment_sizes(n_particles: int, bonds, masses=None):
-    """Fragment sizes in particle counts and, if ``masses`` is given, in kg.
+    """Fragment sizes in particle counts and, if ``masses`` (kg, shape (N,)) is given, in kg.
 
-    Parameters
-    ----------
-    n_particles : int
-    bonds : array_like, shape (m, 2)
-        Intact bonds as index pairs (see :func:`fragment_labels`).
-    masses : array_like, shape (N,), optional
-        Particle masses in kg.
-
-    Returns
-    -------
-    counts : ndarray of int, shape (k,)
-        Number of particles in each fragment, indexed by fragment label, so
-        ``counts[fragment_labels(...)]`` is each particle's fragment size.
-        Returned alone when ``masses`` is None.
-    (counts, mass) : tuple
-        When ``masses`` is given; ``mass[j]`` is the total mass (kg) of
-        fragment ``j``.
+    Returns ``counts`` ((k,) int, indexed by the labels of :func:`fragment_labels`,
+    so ``counts[labels]`` is each particle's fragment size), or ``(counts, mass)``
+    with ``mass[j]`` the total mass (kg) of fragment j when ``masses`` is given.
     """
-    labels = fragment_labels(n_particles, bonds)
-    k = int(labels.max()) + 1 if labels.size else 0
-    counts = np.bincount(labels, minlength=k).astype(np.int64)
+    labels, counts = components(n_particles, bonds)
     if masses is None:
         return counts
     m = np.asarray(masses, dtype=float)
     if m.shape != (int(n_particles),):
         raise ValueError(f"masses must have shape ({n_particles},), got {m.shape}")
-    return counts, np.bincount(labels, weights=m, minlength=k)
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """One snapshot: N particles and their intact bonds (SI units).
-
-    Attributes
-    ----------
-    ids : (N,) int      particle ids as written by the scene
-    pos : (N, 3) float  positions, m
-    radius : (N,) float radii, m
-    mass : (N,) float   masses, kg
-    vel : (N, 3) float  velocities, m/s
-    bonds : (m, 2) int  intact bonds as *indices* into the arrays above
-    """
-
-    ids: np.ndarray
-    pos: np.ndarray
-    radius: np.ndarray
-    mass: np.ndarray
-    vel: np.ndarray
-    bonds: np.ndarray
-
-    @property
-    def n_particles(self) -> int:
-        return len(self.ids)
-
-
-def _read_csv(path, columns, what) -> pd.DataFrame:
-    df = pd.read_csv(path, skipinitialspace=True)
-    df.columns = [str(c).strip() for c in df.columns]
-    missing = [c for c in columns if c not in df.columns]
-    if missing:
-        raise ValueError(f"{what} file {path}: missing column(s) {missing}")
-    return df
-
-
-def load_snapshot(particles_csv, bonds_csv) -> Snapshot:
-    """Read a snapshot (particles CSV + intact-bonds CSV) into a :class:`Snapshot`.
-
-    Particle ids are mapped to indices in file order.  Duplicate particle
-    ids, or bonds naming an id absent from the particles file, raise
-    ``ValueError``.  A bonds file with only its header means no bonds.
-    """
-    p = _read_csv(particles_csv, PARTICLE_COLUMNS, "particles")
-    ids = p["id"].to_numpy(dtype=np.int64)
-    if len(np.unique(ids)) != len(ids):
-        raise ValueError(f"particles file {particles_csv}: duplicate particle ids")
-    b = _read_csv(bonds_csv, BOND_COLUMNS, "bonds")
-    bond_ids = b[list(BOND_COLUMNS)].to_numpy(dtype=np.int64).reshape(-1, 2)
-
-    order = np.argsort(ids, kind="stable")
-    sorted_ids = ids[order]
-    pos_in_sorted = np.searchsorted(sorted_ids, bond_ids)
-    pos_in_sorted = np.clip(pos_in_sorted, 0, max(len(ids) - 1, 0))
-    if len(ids) == 0 and len(bond_ids):
-        raise ValueError("bonds given but no particles")
-    if len(bond_ids) and np.any(sorted_ids[pos_in_sorted] != bond_ids):
-        bad = bond_ids[sorted_ids[pos_in_sorted] != bond_ids][0]
-        raise ValueError(f"bonds file {bonds_csv}: unknown particle id {int(bad)}")
-    bonds = order[pos_in_sorted] if len(bond_ids) else np.empty((0, 2), dtype=np.int64)
-
-    return Snapshot(
-        ids=ids,
-        pos=p[["x", "y", "z"]].to_numpy(dtype=float),
-        radius=p["radius"].to_numpy(dtype=float),
-        mass=p["mass"].to_numpy(dtype=float),
-        vel=p[["vx", "vy", "vz"]].to_numpy(dtype=float),
-        bonds=bonds.astype(np.int64).reshape(-1, 2),
-    )
+    return counts, np.bincount(labels, weights=m, minlength=len(counts))
 
 
 @dataclass(frozen=True)
@@ -187,16 +68,16 @@ class Fragments:
         return len(self.counts)
 
 
+def fragments_of(snap: Snapshot) -> Fragments:
+    """The fragments of a :class:`analysis.run_folder.Snapshot` (labels, sizes in particles and kg)."""
+    labels, counts = components(snap.n_particles, snap.bonds)
+    return Fragments(labels=labels, counts=counts,
+                     masses=np.bincount(labels, weights=snap.mass, minlength=len(counts)))
+
+
 def fragments_from_snapshot(particles_csv, bonds_csv) -> Fragments:
-    """Load a snapshot and return its fragments (labels, sizes in particles and kg)."""
-    snap = load_snapshot(particles_csv, bonds_csv)
-    labels = fragment_labels(snap.n_particles, snap.bonds)
-    k = int(labels.max()) + 1 if labels.size else 0
-    return Fragments(
-        labels=labels,
-        counts=np.bincount(labels, minlength=k).astype(np.int64),
-        masses=np.bincount(labels, weights=snap.mass, minlength=k),
-    )
+    """Read a snapshot's particles and bonds files and return its fragments."""
+    return fragments_of(read_snapshot(particles_csv, bonds_csv))
 
 
 @dataclass(frozen=True)

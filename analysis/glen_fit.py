@@ -2,12 +2,13 @@
 
     /usr/bin/python3 analysis/glen_fit.py out=FIT.json fig=FIG.png [calibrate=1] RUN_DIR ...
 
-Each RUN_DIR is a glen_creep output (summary.json, manifest.json).  For each
+Each RUN_DIR is a complete glen_creep output (summary.json, manifest.json).  For each
 dimension, a weighted least-squares fit of log(eps_e_dot) = log(A) + n log(tau_e)
 (weights from the runs' strain-rate errors) gives n and A with standard errors;
 A is also given at n fixed to 3.  ``calibrate=1`` updates the creep lattice
 constant c in data/calibration.json from raw-mode runs: c = A_measured / A_raw
-(geometric mean over the runs, at n = 3).
+(geometric mean over the runs, at n = 3; all runs must have creep_mode=raw).
+Bad arguments: one line naming the parameter, exit 2, before anything is written.
 """
 import json
 import math
@@ -16,24 +17,32 @@ import sys
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from analysis.run_folder import RunFolder, RunFolderError, split_argv  # noqa: E402
+from engines.run import params  # noqa: E402
+
+PARAMS = {
+    "out": params.Param("out", str, "", "-", "JSON file of the fits per dimension (empty: not written)", "choice"),
+    "fig": params.Param("fig", str, "", "-", "figure of the strain rates and fits (empty: not drawn)", "choice"),
+    "calibrate": params.Param("calibrate", bool, False, "-", "update the creep lattice constant c in "
+                              "data/calibration.json from raw-mode runs", "make calibrate-creep"),
+}
 
 
 def load_runs(dirs):
+    """One row per complete glen_creep run: run, dim, tau [Pa], rate [1/s], err, A_req, A_raw, mode,
+    K, wall_s, max_lambda_dt.  Raises RunFolderError for a missing or incomplete run."""
     rows = []
     for d in dirs:
-        with open(os.path.join(d, "manifest.json")) as f:
-            m = json.load(f)
-        if m["status"] != "complete":
-            raise SystemExit(f"error: run {d} is {m['status']}, not complete")
-        with open(os.path.join(d, "summary.json")) as f:
-            s = json.load(f)
-        p = m["parameters"]
-        rows.append({"run": d, "dim": p["dim"]["value"], "tau": s["tau_e_Pa"], "rate": s["eps_e_rate_per_s"],
-                     "err": s["eps_e_rate_err"], "A_req": s["A_requested"], "A_raw": s["A_raw"],
-                     "mode": p["creep_mode"]["value"], "K": p["melt_period"]["value"],
-                     "wall_s": m["wall_s"], "max_lambda_dt": s.get("max_lambda_dt")})
+        run = RunFolder(d).require_complete()
+        m, s, p = run.manifest, run.summary, run.params
+        try:
+            rows.append({"run": d, "dim": p["dim"], "tau": s["tau_e_Pa"], "rate": s["eps_e_rate_per_s"],
+                         "err": s["eps_e_rate_err"], "A_req": s["A_requested"], "A_raw": s["A_raw"],
+                         "mode": p["creep_mode"], "K": p["melt_period"],
+                         "wall_s": m["wall_s"], "max_lambda_dt": s.get("max_lambda_dt")})
+        except KeyError as e:
+            raise RunFolderError(f"run {d} is not a glen_creep run (no {e.args[0]!r})") from None
     return rows
 
 
@@ -84,46 +93,43 @@ def plot(groups, fits, path):
     fig.savefig(path, dpi=120)
 
 
-groups_fit = {}
-
-
 def main(argv):
-    opts, dirs = {}, []
-    for a in argv:
-        if "=" in a and not os.path.isdir(a):
-            k, v = a.split("=", 1)
-            opts[k] = v
-        else:
-            dirs.append(a)
-    unknown = set(opts) - {"out", "fig", "calibrate"}
-    if unknown or not dirs:
-        raise SystemExit(f"error: parameter '{sorted(unknown)[0] if unknown else 'RUN_DIR'}': " + __doc__.splitlines()[2])
-    rows = load_runs(dirs)
+    dirs, words = split_argv(argv)
+    try:
+        opts, _ = params.parse(PARAMS, words)
+        if not dirs:
+            raise params.ParamError("RUN_DIR", "give at least one glen_creep run folder")
+        try:
+            rows = load_runs(dirs)
+        except RunFolderError as e:
+            raise params.ParamError("RUN_DIR", str(e)) from None
+        if opts["calibrate"] and any(r["mode"] != "raw" for r in rows):
+            raise params.ParamError("calibrate", "needs runs with creep_mode=raw")
+    except params.ParamError as e:
+        params.fail(e)
     groups = {}
     for r in rows:
         groups.setdefault(r["dim"], []).append(r)
-    result = {}
+    fits, result = {}, {}
     for dim, g in sorted(groups.items()):
         f = fit(g)
         f["A_requested"] = g[0]["A_req"]
         f["A_rel_error"] = f["A_n3"] / g[0]["A_req"] - 1.0
         f["c_measured"] = float(np.exp(np.mean([math.log(r["rate"] / r["tau"] ** 3 / r["A_raw"]) for r in g])))
         f["runs"] = g
-        groups_fit[dim] = f
+        fits[dim] = f
         result[f"{dim}d"] = f
         print(f"{dim}D: n = {f['n']:.3f} ± {f['n_err']:.3f}, A(n=3) = {f['A_n3']:.3e} "
               f"({100 * f['A_rel_error']:+.1f} % of {f['A_requested']:.2e}), c = {f['c_measured']:.3f}")
-    if "out" in opts:
+    if opts["out"]:
         with open(opts["out"], "w") as fh:
             json.dump(result, fh, indent=1)
-    if "fig" in opts:
-        plot(groups, groups_fit, opts["fig"])
-    if opts.get("calibrate") in ("1", "true"):
+    if opts["fig"]:
+        plot(groups, fits, opts["fig"])
+    if opts["calibrate"]:
         from engines.model import calibration
         creep = dict(calibration.load().get("creep", {}))
-        for dim, f in groups_fit.items():
-            if any(r["mode"] != "raw" for r in f["runs"]):
-                raise SystemExit("error: parameter 'calibrate': needs runs with creep_mode=raw")
+        for dim, f in fits.items():
             creep[f"{dim}d"] = {
                 "c": f["c_measured"], "source": "make calibrate-creep: " + ", ".join(
                     f"tau={r['tau']:.3g} Pa c={r['rate'] / r['tau'] ** 3 / r['A_raw']:.3f}" for r in f["runs"])}

@@ -1,13 +1,14 @@
 """Figure of the elastic-brittle verification runs (no YADE import).
 
-usage: /usr/bin/python3 analysis/plot_verification.py RUNS/verify figures/verification_elastic_brittle.png
+usage: /usr/bin/python3 analysis/plot_verification.py VERIFY_DIR FIG.png
+       /usr/bin/python3 analysis/plot_verification.py VERIFY_DIR fig=FIG.png
 
+VERIFY_DIR holds the complete runs pull/, static/, cantilever/ and vibration/.
 Panels: (a) uniaxial pull, stress against grip strain with E eps and eps_c;
 (b) static tension, axial displacement against x with the slope sigma/E;
 (c) cantilever deflection against Euler-Bernoulli's curve; (d) energy of the
-undamped vibration.
+undamped vibration.  Bad arguments: one line naming the parameter, exit 2.
 """
-import json
 import os
 import sys
 
@@ -15,26 +16,32 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from analysis.run_folder import RunFolder, RunFolderError, split_argv  # noqa: E402
+from engines.run import params  # noqa: E402
+
+RUNS = ("pull", "static", "cantilever", "vibration")
+PARAMS = {
+    "fig": params.Param("fig", str, "figures/verification_elastic_brittle.png", "-",
+                        "the figure (also the second positional argument)", "make verification"),
+}
 
 
 def load(run):
-    with open(os.path.join(run, "manifest.json")) as f:
-        man = json.load(f)
-    with open(os.path.join(run, "summary.json")) as f:
-        summ = json.load(f)
-    if man["status"] != "complete":
-        raise SystemExit(f"error: {run} is not complete ({man['status']})")
-    ts = pd.read_csv(os.path.join(run, "timeseries.csv"))
-    return man, summ, ts
+    """(manifest, summary, timeseries DataFrame) of a complete run; raises RunFolderError."""
+    r = RunFolder(run).require_complete()
+    return r.manifest, r.summary, r.timeseries
 
 
 def snapshots(run):
-    idx = pd.read_csv(os.path.join(run, "snapshots", "snapshots.csv"))
-    return [pd.read_csv(os.path.join(run, "snapshots", p)) for p in idx["particles"]]
+    """Particle DataFrames of every snapshot of a run, in index order."""
+    r = RunFolder(run)
+    return [r.particles(k) for k in range(len(r))]
 
 
-def main(root, out):
+def plot(root, out):
+    """Draw the four panels from the runs in ``root`` into the image ``out``."""
     fig, ax = plt.subplots(2, 2, figsize=(11, 8))
     # (a) pull to failure
     man, s, ts = load(os.path.join(root, "pull"))
@@ -97,7 +104,27 @@ def main(root, out):
     fig.savefig(out, dpi=120)
 
 
+def main(argv):
+    pos, words = split_argv(argv)
+    try:
+        opts, given = params.parse(PARAMS, words)
+        if len(pos) == 2:
+            if "fig" in given:
+                raise params.ParamError("fig", "given twice (fig= and the second argument)")
+            opts["fig"] = PARAMS["fig"].convert(pos.pop())
+        if len(pos) != 1:
+            raise params.ParamError("VERIFY_DIR", "give one folder holding " + ", ".join(RUNS))
+        for name in RUNS:
+            try:
+                r = RunFolder(os.path.join(pos[0], name)).require_complete()
+                r.summary, r.timeseries
+            except RunFolderError as e:
+                raise params.ParamError("VERIFY_DIR", str(e)) from None
+    except params.ParamError as e:
+        params.fail(e)
+    plot(pos[0], opts["fig"])
+    return 0
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    sys.exit(main(sys.argv[1:]))

@@ -20,8 +20,6 @@ would eventually pass any fixed level; any trace and level work here:
 A trace is "above" from the last upward crossing on only if it stays above to the
 end; short dips below the threshold of fewer than ``min_dip`` records are ignored.
 """
-import os
-
 import numpy as np
 
 # surging: more than a quarter of the mass -- a third of the block below the 50 m top anchor --
@@ -73,16 +71,14 @@ def elastic_mask(n, bonds0, bonds):
 
 
 def final_spectrum(run_dir, s_min=1):
-    """Fragment sizes of a run's last snapshot with a pure power-law fit and a free
-    Eq. 2 fit (analysis/powerlaw_fit.py)."""
-    import pandas as pd
+    """Fragment sizes of the last snapshot of the run folder ``run_dir`` (complete or still
+    running) with a pure power-law fit and a free Eq. 2 fit (analysis/powerlaw_fit.py),
+    both leaving out the largest fragment."""
     from analysis import fragments, powerlaw_fit
-    idx = pd.read_csv(os.path.join(run_dir, "snapshots", "snapshots.csv"))
-    row = idx.iloc[-1]
-    fr = fragments.fragments_from_snapshot(os.path.join(run_dir, "snapshots", row["particles"]),
-                                           os.path.join(run_dir, "snapshots", row["bonds"]))
-    sizes = np.asarray(fr.counts)
-    out = {"t": float(row["t"]), "fragments": int(len(sizes)), "largest": int(sizes.max()),
+    from analysis.run_folder import RunFolder
+    run = RunFolder(run_dir)
+    sizes = np.asarray(fragments.fragments_of(run.snapshot(-1)).counts)
+    out = {"t": run.snapshot_time(-1), "fragments": int(len(sizes)), "largest": int(sizes.max()),
            "sizes": sorted(int(x) for x in sizes), "s_min": s_min, "fit_excludes": "the largest fragment"}
     for name, fit in (("power_law", lambda s: powerlaw_fit.fit_power_law(s, s_min=s_min)),
                       ("eq2_free", lambda s: powerlaw_fit.fit_eq2(s, s_min=s_min))):

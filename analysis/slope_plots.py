@@ -1,6 +1,7 @@
 """Figures of the slope sweep (paper Figs. 5, 6, 7 and 3B) from saved runs (no YADE).
 
-    /usr/bin/python3 analysis/slope_plots.py SWEEP_DIR [figdir=figures] [out=SWEEP_DIR/sweep.json]
+    /usr/bin/python3 analysis/slope_plots.py SWEEP_DIR [figdir=figures] [only=fig5,fig6,fig7,fig3b]
+                     [out=SWEEP_DIR/sweep.json]
 
 SWEEP_DIR holds one folder per run (data/slope_anchors.table).  Writes
 
@@ -21,39 +22,46 @@ SWEEP_DIR holds one folder per run (data/slope_anchors.table).  Writes
 
 The figures and the bracket use the sweep proper: its creep runs, unless it holds more
 creep-off runs; the rest (``critical_comparison``) are comparison lines in Fig. 7.
+Only ``only``'s figures are drawn; sweep.json is written every time.  Bad arguments:
+one line naming the parameter, exit 2, before anything is written.
 """
 import json
 import os
 import sys
 
 import numpy as np
-import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import fragments, powerlaw_fit, slope_classify  # noqa: E402
+from analysis.run_folder import split_argv, subruns  # noqa: E402
+from engines.run import params  # noqa: E402
 
-COL = {"surging": "tab:red", "quiescent": "tab:blue", "switched": "tab:orange"}
+FIGURES = ("fig5", "fig6", "fig7", "fig3b")
+PARAMS = {
+    "figdir": params.Param("figdir", str, "figures", "-", "folder of the figures", "Makefile FIG"),
+    "only": params.Param("only", str, ",".join(FIGURES), "-", "comma-separated figures to draw, of "
+                         + ", ".join(FIGURES), "make fig5 ... fig3b"),
+    "out": params.Param("out", str, "", "-", "sweep table (empty: SWEEP_DIR/sweep.json)", "choice"),
+}
 
 
 def load_runs(sweep):
+    """The sweep's runs: complete ones (summary, class re-derived from the mobile-mass trace) and
+    failed ones with a timeseries (class "failed"); each a dict name, dir, run (RunFolder), p
+    (parameters), m (manifest), f (anchored fraction), seed, creep, status, s (summary or None), cls."""
     runs = []
-    for name in sorted(os.listdir(sweep)):
-        d = os.path.join(sweep, name)
-        try:
-            m = json.load(open(os.path.join(d, "manifest.json")))
-        except (OSError, ValueError):
-            continue
-        p = {k: v["value"] for k, v in m["parameters"].items()}
-        r = {"name": name, "dir": d, "p": p, "m": m, "f": p["anchor_fraction"], "seed": p["seed"],
-             "creep": bool(p.get("creep")), "status": m.get("status")}
+    for rf in subruns(sweep):
+        m, p = rf.manifest, rf.params
+        r = {"name": os.path.basename(rf.path), "dir": rf.path, "run": rf, "p": p, "m": m,
+             "f": p["anchor_fraction"], "seed": p["seed"], "creep": bool(p.get("creep")), "status": m.get("status")}
         if m.get("status") == "complete":
-            r["s"] = json.load(open(os.path.join(d, "summary.json")))
+            r["s"] = rf.summary
             # re-classified from the trace, so a change of the rule needs no rerun
-            ts = pd.read_csv(os.path.join(d, "timeseries.csv"))
+            ts = rf.timeseries
             r["s"]["classification"].update(slope_classify.classify_run(ts["t"], ts["mobile"],
                                                                         slope_classify.MOBILE_THRESHOLD))
             r["cls"] = r["s"]["classification"]["class"]
-        elif m.get("status") == "failed" and os.path.exists(os.path.join(d, "timeseries.csv")):
+        elif m.get("status") == "failed" and rf.has_timeseries():
             r["s"], r["cls"] = None, "failed"          # stopped by the stability guard: Ekin trace only
         else:
             continue
@@ -83,6 +91,7 @@ def critical_bracket(runs):
 
 
 def world(x, z, tilt):
+    """Slope frame (x downslope along the bed, z normal to it) to the world frame."""
     c, s = np.cos(tilt), np.sin(tilt)
     return x * c + z * s, -x * s + z * c
 
@@ -92,27 +101,22 @@ def plot_snapshots(run, path, title):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection
-    d = os.path.join(run["dir"], "snapshots")
-    idx = pd.read_csv(os.path.join(d, "snapshots.csv"))
+    rf = run["run"]
     tilt = run["p"]["tilt"]
     scale = run["p"]["A"] / run["p"]["A_phys"]
-    b0 = pd.read_csv(os.path.join(d, idx["bonds"].iloc[0]))
-    p0 = pd.read_csv(os.path.join(d, idx["particles"].iloc[0]))
-    id2k = {int(i): k for k, i in enumerate(p0["id"])}
-    bb0 = np.vectorize(id2k.get)(b0[["id1", "id2"]].to_numpy()) if len(b0) else np.zeros((0, 2), int)
-    x0 = p0["x"].min() - 0.5 * run["p"]["a"]
-    zb = p0["z"].min() - 0.5 * run["p"]["a"]
+    s0 = rf.snapshot(0)
+    x0 = s0.pos[:, 0].min() - 0.5 * run["p"]["a"]
+    zb = s0.pos[:, 2].min() - 0.5 * run["p"]["a"]
     anchors = run["m"]["info"].get("anchors_m", [])
-    fig, axes = plt.subplots(len(idx), 1, figsize=(10, 2.1 * len(idx)), sharex=True, sharey=True)
+    fig, axes = plt.subplots(len(rf), 1, figsize=(10, 2.1 * len(rf)), sharex=True, sharey=True)
     axes = np.atleast_1d(axes)
-    for ax, (_, row) in zip(axes, idx.iterrows()):
-        p = pd.read_csv(os.path.join(d, row["particles"]))
-        b = pd.read_csv(os.path.join(d, row["bonds"]))
-        bb = np.vectorize(id2k.get)(b[["id1", "id2"]].to_numpy()) if len(b) else np.zeros((0, 2), int)
-        el = slope_classify.elastic_mask(len(p), bb0, bb)
-        X, Z = world(p["x"].to_numpy() - x0, p["z"].to_numpy() - zb, tilt)
+    for ax, k in zip(axes, range(len(rf))):
+        snap = rf.snapshot(k)
+        # elastic: every bond of the first snapshot still intact (bonds matched by particle id)
+        el = slope_classify.elastic_mask(snap.n_particles, snap.index_of(s0.bond_ids), snap.bonds)
+        X, Z = world(snap.pos[:, 0] - x0, snap.pos[:, 2] - zb, tilt)
         col = np.where(el, "tab:green", "0.55")
-        ax.add_collection(EllipseCollection(2 * p["radius"], 2 * p["radius"], 0, units="xy",
+        ax.add_collection(EllipseCollection(2 * snap.radius, 2 * snap.radius, 0, units="xy",
                                             offsets=np.column_stack([X, Z]), offset_transform=ax.transData,
                                             facecolors=col, edgecolors="none"))
         bx = np.array([-30.0, 900.0])
@@ -121,12 +125,12 @@ def plot_snapshots(run, path, title):
         for a, c in anchors:
             AX, AZ = world(np.array([a, c]), np.zeros(2), tilt)
             ax.plot(AX, AZ, color="red", lw=3)
-        t = float(row["t"])
+        t = rf.snapshot_time(k)
         ax.text(0.99, 0.9, f"t = {t:.1f} s sim = {t * scale / 86400:.1f} d", transform=ax.transAxes, ha="right",
                 va="top", fontsize=9)
         ax.set_aspect("equal")
-    allp = pd.read_csv(os.path.join(d, idx["particles"].iloc[-1]))
-    Xe, Ze = world(allp["x"].to_numpy() - x0, allp["z"].to_numpy() - zb, tilt)
+    last = rf.snapshot(-1)
+    Xe, Ze = world(last.pos[:, 0] - x0, last.pos[:, 2] - zb, tilt)
     axes[0].set_xlim(min(-20.0, Xe.min() - 10), max(Xe.max(), 200.0) + 10)
     axes[0].set_ylim(min(Ze.min(), world(np.array([Xe.max()]), np.zeros(1), tilt)[1][0]) - 10,
                      max(Ze.max(), 60.0) + 10)
@@ -144,8 +148,9 @@ def plot_ke(runs, path):
     fr = sorted({r["f"] for r in runs})
     cmap = plt.get_cmap("viridis")
     fig, ax = plt.subplots(figsize=(7, 4.5))
+    thr = None
     for r in runs:
-        ts = pd.read_csv(os.path.join(r["dir"], "timeseries.csv"))
+        ts = r["run"].timeseries
         c = cmap(fr.index(r["f"]) / max(1, len(fr) - 1))
         lab = f"f={r['f']:g} s{r['seed']}{'' if r['creep'] else ' no creep'} ({r['cls']})"
         if r["cls"] == "failed":
@@ -161,7 +166,8 @@ def plot_ke(runs, path):
                     mfc="none" if r["creep"] else c)
         if r["s"] is not None:
             thr = 0.5 * slope_classify.MOBILE_THRESHOLD * r["m"]["info"]["total_mass_kg"] * r["p"]["surge_speed"] ** 2
-    ax.axhline(thr, color="0.4", ls=":", lw=1, label="Ekin of the surge threshold's mass at surge_speed")
+    if thr is not None:     # (from the last complete run)
+        ax.axhline(thr, color="0.4", ls=":", lw=1, label="Ekin of the surge threshold's mass at surge_speed")
     ax.set_yscale("log")
     ax.set_xlabel("simulated time (s)")
     ax.set_ylabel("kinetic energy (J)")
@@ -219,16 +225,23 @@ def plot_spectrum(spec, path):
 
 
 def main(argv):
-    if not argv:
-        raise SystemExit(__doc__)
-    sweep = argv[0]
-    kw = dict(w.split("=", 1) for w in argv[1:])
-    figdir = kw.get("figdir", "figures")
-    which = kw.get("only", "fig5,fig6,fig7,fig3b").split(",")
+    pos, words = split_argv(argv)
+    try:
+        kw, _ = params.parse(PARAMS, words)
+        if len(pos) != 1:
+            raise params.ParamError("SWEEP_DIR", "give one sweep folder")
+        sweep = pos[0]
+        which = kw["only"].split(",")
+        bad = [w for w in which if w not in FIGURES]
+        if bad:
+            raise params.ParamError("only", f"unknown figure {bad[0]!r} (known: {', '.join(FIGURES)})")
+        runs = load_runs(sweep) if os.path.isdir(sweep) else []
+        if not runs:
+            raise params.ParamError("SWEEP_DIR", f"no complete runs in {sweep}")
+    except params.ParamError as e:
+        params.fail(e)
+    figdir = kw["figdir"]
     os.makedirs(figdir, exist_ok=True)
-    runs = load_runs(sweep)
-    if not runs:
-        raise SystemExit(f"error: no complete runs in {sweep}")
     runs.sort(key=lambda r: (r["creep"], r["f"], r["seed"]))
     table = []
     for r in runs:
@@ -274,7 +287,7 @@ def main(argv):
             f = spec["fit"]
             out["fig3b"] = {"runs": spec["runs"], "fragments": int(len(spec["sizes"])), "tau": f.tau,
                             "tau_err": f.tau_err, "paper_tau": 2.3}
-    path = kw.get("out", os.path.join(sweep, "sweep.json"))
+    path = kw["out"] or os.path.join(sweep, "sweep.json")
     with open(path, "w") as fh:
         json.dump(out, fh, indent=1, default=float)
     print(json.dumps(out["critical"]), file=sys.stderr)

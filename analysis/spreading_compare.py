@@ -4,8 +4,9 @@
     /usr/bin/python3 analysis/spreading_compare.py run=RUN_DIR [out=DIR] [fig=PNG]
                      [fem_cache=data/fem_fig4] [h=PIXEL_m] [close=FRACTION_OF_a]
 
-RUN_DIR is a ``yade_scripts/spreading.py`` output (manifest.json, snapshots/).
-Imports no YADE; the FEM (analysis/stokes_spreading.py, DOLFIN) runs only when
+RUN_DIR is a ``yade_scripts/spreading.py`` output (manifest.json, snapshots/;
+an incomplete run is compared at the snapshots it has, with a warning).
+Imports no YADE; the FEM (analysis/fem/, DOLFIN) runs only when
 its cached result for the same block is missing.
 
 Particle outline (the choice made here)
@@ -33,6 +34,7 @@ representation alone (jagged sides of the triangular rows, disc tops).
 Outputs (in ``out``, default RUN_DIR/compare): ``fig4_compare.csv``,
 ``fig4_compare.md`` (markdown table) and the figure (default
 figures/fig4_spreading.png): FEM outline markers over the particle area.
+Bad arguments: one line naming the parameter, exit 2, before anything is written.
 """
 import hashlib
 import json
@@ -44,9 +46,25 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
-YEAR = 365.25 * 86400.0
+from analysis.run_folder import RunFolder, RunFolderError  # noqa: E402
+from engines.model.constants import SECONDS_PER_YEAR  # noqa: E402
+from engines.run import params  # noqa: E402
+
 FEM_DEFAULT_CACHE = os.path.join(ROOT, "data", "fem_fig4")
 FEM_KEYS = ("width", "height", "rho", "g", "A", "n", "cells", "dt_years", "solver")
+PARAMS = {
+    "run": params.Param("run", str, "", "-", "output folder of yade_scripts/spreading.py (required)",
+                        "make fig4"),
+    "out": params.Param("out", str, "", "-", "folder of fig4_compare.csv/.md (empty: RUN_DIR/compare)", "choice"),
+    "fig": params.Param("fig", str, "", "-", "the figure (empty: figures/fig4_spreading.png in the checkout)",
+                        "choice"),
+    "fem_cache": params.Param("fem_cache", str, FEM_DEFAULT_CACHE, "-", "folder of the cached FEM outlines",
+                              "choice"),
+    "h": params.Param("h", float, 0.0, "m", "pixel side of the outline masks (0: a/20)", "choice",
+                      lo=0, hi=1e3),
+    "close": params.Param("close", float, 0.6, "a", "radius of the morphological closing of the particle "
+                          "discs, in particle diameters", "choice (fills the lattice gaps, < 1.2 a)", lo=0, hi=10),
+}
 
 
 # --------------------------------------------------------------------------- grid / masks
@@ -145,21 +163,24 @@ def base_width(x, z, a):
 
 # --------------------------------------------------------------------------- particle run
 def load_run(run_dir):
-    """Snapshots of a spreading run: dict(a, A, A_phys, size, snaps=[(t_sim, t_years, DataFrame)])."""
-    import pandas as pd
-    with open(os.path.join(run_dir, "manifest.json")) as f:
-        m = json.load(f)
-    p = {k: v["value"] for k, v in m["parameters"].items()}
+    """Snapshots of a spreading run: dict(a, A, A_phys, rho, g, size, status, params, wall_s, reason,
+    snaps=[(t_sim, t_years, particles DataFrame)], t_reached_years, out_years).  Raises
+    RunFolderError if the folder has no manifest or snapshot index."""
+    rf = RunFolder(run_dir)
+    m, p = rf.manifest, rf.params
+    missing = [k for k in ("a", "A", "A_phys", "rho", "g") if k not in p] + \
+        ([] if "block_size_effective_m" in rf.info else ["info.block_size_effective_m"])
+    if missing:
+        raise RunFolderError(f"run {run_dir} is not a spreading run (no {missing[0]})")
     scale = p["A"] / p["A_phys"]
-    idx = pd.read_csv(os.path.join(run_dir, "snapshots", "snapshots.csv"))
     snaps = []
-    for _, row in idx.iterrows():
-        df = pd.read_csv(os.path.join(run_dir, "snapshots", row["particles"]))
-        snaps.append((float(row["t"]), float(row["t"]) * scale / YEAR, df))
+    for k in range(len(rf)):
+        t = rf.snapshot_time(k)
+        snaps.append((t, t * scale / SECONDS_PER_YEAR, rf.particles(k)))
     return {"a": p["a"], "A": p["A"], "A_phys": p["A_phys"], "rho": p["rho"], "g": p["g"],
             "size": m["info"]["block_size_effective_m"], "status": m["status"], "params": p,
             "wall_s": m.get("wall_s"), "reason": m.get("reason"), "snaps": snaps,
-            "t_reached_years": float(m.get("t_sim") or 0.0) * scale / YEAR, "out_years": p.get("out_years", [0, 3, 5, 7])}
+            "t_reached_years": float(m.get("t_sim") or 0.0) * scale / SECONDS_PER_YEAR, "out_years": p.get("out_years", [0, 3, 5, 7])}
 
 
 def pick(snaps, years, tol=0.02):
@@ -174,8 +195,8 @@ def pick(snaps, years, tol=0.02):
 
 # --------------------------------------------------------------------------- FEM (cached)
 def fem_params(width, height, rho, g, A, out_years=(0.0, 3.0, 5.0, 7.0)):
-    from analysis import stokes_spreading as ss
-    p = dict(ss.DEFAULTS)
+    from analysis.fem.params import DEFAULTS
+    p = dict(DEFAULTS)
     p.update(width=float(width), height=float(height), rho=float(rho), g=float(g), A=float(A),
              out_years=tuple(float(y) for y in out_years), t_end_years=float(max(out_years)))
     return p
@@ -193,10 +214,10 @@ def fem_outlines(width, height, rho=917.0, g=9.81, A=2.4e-24, out_years=(0.0, 3.
     p = fem_params(width, height, rho, g, A, out_years)
     path = fem_cache_path(p, cache_dir)
     if not os.path.exists(path):
-        from analysis import stokes_spreading as ss
+        from analysis.fem.solver import run_spreading
         if verbose:
-            print(f"FEM: running stokes_spreading (W={width:.3f} m, H={height:.3f} m) -> {path}", flush=True)
-        res = ss.run_spreading(**p)
+            print(f"FEM: running the FEM (W={width:.3f} m, H={height:.3f} m) -> {path}", flush=True)
+        res = run_spreading(**p)
         doc = {"params": {k: (list(v) if isinstance(v, tuple) else v) for k, v in p.items()},
                "wall_time_s": res.wall_time_s, "dolfin_version": res.dolfin_version,
                "snapshots": [{"t_years": s.t_years, "height_m": s.height, "base_width_m": s.base_width,
@@ -311,30 +332,28 @@ def plot(masks, rows, fig_path, title=""):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    kw = {}
-    for w in argv:
-        if "=" not in w:
-            print(f"error: parameter '{w}': arguments are key=value", file=sys.stderr)
-            return 2
-        k, v = w.split("=", 1)
-        if k not in ("run", "out", "fig", "fem_cache", "h", "close"):
-            print(f"error: parameter '{k}': unknown (known: run, out, fig, fem_cache, h, close)", file=sys.stderr)
-            return 2
-        kw[k] = v
-    if "run" not in kw:
-        print("error: parameter 'run': missing (run=RUN_DIR of spreading.py)", file=sys.stderr)
-        return 2
-    run = load_run(kw["run"])
+    try:
+        kw, _ = params.parse(PARAMS, argv)
+        if not kw["run"]:
+            raise params.ParamError("run", "missing (run=RUN_DIR of spreading.py)")
+        try:
+            run = load_run(kw["run"])
+        except RunFolderError as e:
+            raise params.ParamError("run", str(e)) from None
+        if not run["snaps"]:
+            raise params.ParamError("run", f"{kw['run']} has no snapshots")
+    except params.ParamError as e:
+        params.fail(e)
     if run["status"] != "complete":
         print(f"warning: run {kw['run']} is {run['status']}; comparing the snapshots it has", file=sys.stderr)
     W, _, H = run["size"]
     fem, doc = fem_outlines(W, H, rho=run["rho"], g=run["g"], A=run["A_phys"], out_years=run["out_years"],
-                            cache_dir=kw.get("fem_cache", FEM_DEFAULT_CACHE))
-    rows, masks = compare(run, fem, h=float(kw["h"]) if "h" in kw else None, close=float(kw.get("close", 0.6)))
+                            cache_dir=kw["fem_cache"])
+    rows, masks = compare(run, fem, h=kw["h"] or None, close=kw["close"])
     if not masks:
         print("error: no snapshot of the run is at an FEM output time", file=sys.stderr)
         return 1
-    out = kw.get("out", os.path.join(kw["run"], "compare"))
+    out = kw["out"] or os.path.join(kw["run"], "compare")
     last = run["t_reached_years"]
     status = run["status"] + ("" if run["status"] == "complete" else
                               f", stopped at {last:.2f} yr: {run.get('reason') or 'see manifest'}")
@@ -343,7 +362,7 @@ def main(argv=None):
             f"cells={doc['params']['cells']}, dt={doc['params']['dt_years']} yr")
     text = write_tables(rows, out, meta)
     print(text)
-    fig = kw.get("fig", os.path.join(ROOT, "figures", "fig4_spreading.png"))
+    fig = kw["fig"] or os.path.join(ROOT, "figures", "fig4_spreading.png")
     plot(masks, rows, fig, title=f"Block spreading: particles (blue, a = {run['a']:g} m) vs full-Stokes FEM "
                                   f"(red markers)")
     print(f"-> {out}/fig4_compare.csv, {fig}")

@@ -1,17 +1,18 @@
 #!/usr/bin/python3
-"""Convergence study for the continuum Fig. 4 reference (stokes_spreading).
+"""Convergence study for the continuum Fig. 4 reference (analysis/fem).
 
-Runs :func:`analysis.stokes_spreading.run_spreading` at several mesh /
+Runs :func:`analysis.fem.solver.run_spreading` at several mesh /
 time-step levels and compares the block outline at the final time between
 successive levels, as a fraction of the block height (finer level's height)::
 
     /usr/bin/python3 analysis/stokes_refinement.py out=DIR \
-        levels=6:0.5,12:0.25,24:0.125 [any stokes_spreading key except cells, dt_years]
+        levels=6:0.5,12:0.25,24:0.125 [any FEM key except cells, dt_years]
 
 ``levels`` is a comma-separated list of ``cells:dt_years`` pairs (cells = mesh
 squares across the height), coarse to fine.  ``target`` (default 0.01) is the
 wanted bound on the difference of the two finest levels; the verdict is
-printed and written, never enforced.
+printed and written, never enforced.  The other keys are those of
+``analysis.fem.params.TABLE``; all are parsed by ``engines.run.params``.
 
 Metrics between successive levels at t_end:
 
@@ -23,26 +24,38 @@ Metrics between successive levels at t_end:
   extent at z = 0.
 
 Writes DIR/refinement.csv, DIR/refinement.md and DIR/level_K/{outlines.csv,
-summary.json} for each level.  Exit code 2 for an invalid key.
+summary.json} for each level.  Exit status 2 for an invalid key (one line
+naming it, nothing written), 1 if a run fails.
 """
-from __future__ import annotations
-
 import json
 import os
 import sys
 import time
 
-import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-if __package__ in (None, ""):
-    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-from analysis import stokes_spreading as ss  # noqa: E402
+from analysis.fem import params as fp  # noqa: E402
+from analysis.fem.geometry import outline_distance, profile_difference  # noqa: E402
+from analysis.fem.results import write_outputs  # noqa: E402
+from analysis.fem.solver import run_spreading  # noqa: E402
+from engines.run.params import Param, ParamError, fail, parse  # noqa: E402
 
 DEFAULT_LEVELS = ((6, 0.5), (12, 0.25), (24, 0.125))
 
+# the study's own keys, then the FEM's (cells and dt_years come from levels)
+TABLE = {p.name: p for p in (
+    Param("out", str, "", "-", "output folder (required)", "choice"),
+    Param("levels", str, ",".join(f"{c}:{dt:g}" for c, dt in DEFAULT_LEVELS), "-",
+          "comma-separated cells:dt_years pairs, coarse to fine (at least two)", "choice"),
+    Param("target", float, 0.01, "-", "wanted bound on the outline difference of the two finest "
+          "levels, as a fraction of the height (reported, not enforced)", "choice (1 % of H)",
+          lo=0, hi=1, lo_open=True, hi_open=True),
+)}
+TABLE.update({k: p for k, p in fp.TABLE.items() if k not in ("out", "cells", "dt_years")})
+
 
 def parse_levels(s):
+    """"6:0.5,12:0.25" -> ((6, 0.5), (12, 0.25)); raises ParamError."""
     out = []
     for item in str(s).split(","):
         item = item.strip()
@@ -52,65 +65,41 @@ def parse_levels(s):
             c, dt = item.split(":")
             out.append((int(c), float(dt)))
         except ValueError:
-            raise ss.ParamError("levels", f"expected cells:dt_years pairs, got {item!r}") from None
+            raise ParamError("levels", f"expected cells:dt_years pairs, got {item!r}") from None
     if len(out) < 2:
-        raise ss.ParamError("levels", "needs at least two levels")
+        raise ParamError("levels", "needs at least two levels")
     for c, dt in out:
-        if c < 1 or not dt > 0:
-            raise ss.ParamError("levels", f"bad level {c}:{dt}")
+        try:
+            fp.TABLE["cells"].check(c)
+            fp.TABLE["dt_years"].check(dt)
+        except ParamError as e:
+            raise ParamError("levels", f"bad level {c}:{dt:g} ({e})") from None
     return tuple(out)
 
 
 def hausdorff(P, Q, h):
     """Symmetric Hausdorff distance between closed polygons P and Q."""
-    return ss.outline_distance(P, Q, h)
-
-
-def upper_surface(P, H):
-    """Upper boundary (right base corner -> top -> left base corner) as
-    (x increasing, z); None if it is not a single-valued z(x)."""
-    bed = np.where(np.abs(P[:, 1]) <= 1e-9 * H)[0]
-    i_r = bed[np.argmax(P[bed, 0])]
-    i_l = bed[np.argmin(P[bed, 0])]
-    if i_r <= i_l:
-        U = P[i_r:i_l + 1]
-    else:
-        U = np.vstack([P[i_r:], P[:i_l + 1]])
-    U = U[::-1]
-    if np.any(np.diff(U[:, 0]) <= 0):
-        return None
-    return U
-
-
-def profile_difference(P, Q, H, npts=2001):
-    Up, Uq = upper_surface(P, H), upper_surface(Q, H)
-    if Up is None or Uq is None:
-        return float("nan")
-    lo = max(Up[0, 0], Uq[0, 0])
-    hi = min(Up[-1, 0], Uq[-1, 0])
-    xs = np.linspace(lo, hi, npts)
-    return float(np.max(np.abs(np.interp(xs, Up[:, 0], Up[:, 1])
-                               - np.interp(xs, Uq[:, 0], Uq[:, 1]))))
+    return outline_distance(P, Q, h)
 
 
 def run_study(levels=DEFAULT_LEVELS, out_dir=None, verbose=True, **kw):
     """Run the levels; returns a list of row dicts (one per level)."""
     for k in ("cells", "dt_years"):
         if k in kw:
-            raise ss.ParamError(k, "set through levels=cells:dt_years")
+            raise ParamError(k, "set through levels=cells:dt_years")
     rows = []
     prev = None
     for k, (cells, dt) in enumerate(levels):
         t0 = time.perf_counter()
-        res = ss.run_spreading(cells=cells, dt_years=dt, **kw)
+        res = run_spreading(cells=cells, dt_years=dt, **kw)
         wall = time.perf_counter() - t0
         s_end = res.snapshots[-1]
         H = s_end.height
         row = dict(level=k, cells=cells, dt_years=dt, n_steps=res.n_steps,
                    t_years=s_end.t_years, height_m=s_end.height,
                    base_width_m=s_end.base_width, area_m2=s_end.area,
-                   rel_area_change=(s_end.area - ss.analytic_initial_area(res.params))
-                   / ss.analytic_initial_area(res.params),
+                   rel_area_change=(s_end.area - fp.analytic_initial_area(res.params))
+                   / fp.analytic_initial_area(res.params),
                    max_speed0_m_per_yr=res.velocity0["max_speed_m_per_yr"],
                    u_top0_m_per_yr=res.velocity0["u_top_centre_m_per_yr"][1],
                    newton_or_picard_iterations=int(sum(res.iterations)),
@@ -131,7 +120,7 @@ def run_study(levels=DEFAULT_LEVELS, out_dir=None, verbose=True, **kw):
         rows.append(row)
         prev = (res, s_end)
         if out_dir is not None:
-            ss.write_outputs(res, os.path.join(out_dir, f"level_{k}"))
+            write_outputs(res, os.path.join(out_dir, f"level_{k}"))
         if verbose:
             extra = ("" if k == 0 else
                      f"  outline diff vs previous = {row['hausdorff_frac'] * 100:.3f} % of H")
@@ -193,37 +182,18 @@ def write_tables(rows, out_dir, params, target):
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    out, levels, target, kw = None, DEFAULT_LEVELS, 0.01, {}
     try:
-        for arg in argv:
-            if "=" not in arg:
-                raise ss.ParamError(arg, "arguments must be key=value")
-            k, v = arg.split("=", 1)
-            if k == "out":
-                out = v
-            elif k == "levels":
-                levels = parse_levels(v)
-            elif k == "target":
-                try:
-                    target = float(v)
-                except ValueError:
-                    raise ss.ParamError("target", f"expected a number, got {v!r}") from None
-                if not 0 < target < 1:
-                    raise ss.ParamError("target", f"must be in (0, 1), got {target}")
-            elif k in ("cells", "dt_years"):
-                raise ss.ParamError(k, "set through levels=cells:dt_years")
-            elif k in ss.DEFAULTS:
-                kw[k] = ss._parse_value(k, v)
-            else:
-                raise ss.ParamError(k, "unknown parameter")
-        if out is None:
-            raise ss.ParamError("out", "missing: give out=DIR")
+        vals, given = parse(TABLE, argv)
+        if "out" not in given:
+            raise ParamError("out", "missing: give out=DIR")
+        out = vals.pop("out")
+        levels = parse_levels(vals.pop("levels"))
+        target = vals.pop("target")
+        kw = {k: vals[k] for k in given if k in vals}
         for c, dt in levels:
-            ss.validate_params(cells=c, dt_years=dt, **kw)
-    except ss.ParamError as e:
-        print(f"stokes_refinement: invalid parameter {e}", file=sys.stderr)
-        return 2
+            fp.validate_params(cells=c, dt_years=dt, **kw)
+    except ParamError as e:
+        fail(e)
     t0 = time.perf_counter()
     try:
         rows = run_study(levels, out_dir=out, **kw)

@@ -1,45 +1,21 @@
-"""Shared helpers: run a scene as a user would (Debian's python3, one thread)."""
-import json
+"""Shared helpers: run a scene as a user would (engines/run/launch.py: Debian's python3, one thread)."""
 import os
-import subprocess
 import sys
 
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PY = "/usr/bin/python3"
 sys.path.insert(0, ROOT)
 
+from engines.run import launch  # noqa: E402
 
-class Result:
-    def __init__(self, proc, out):
-        self.rc = proc.returncode
-        self.stderr = proc.stderr
-        self.out = out
-
-    def json(self, name):
-        with open(os.path.join(self.out, name)) as f:
-            return json.load(f)
-
-    @property
-    def summary(self):
-        return self.json("summary.json")
-
-    @property
-    def manifest(self):
-        return self.json("manifest.json")
-
-    def read(self, name):
-        with open(os.path.join(self.out, name), "rb") as f:
-            return f.read()
+PY = launch.PY
+Result = launch.Result
 
 
 def run_scene(scene, out, *words, timeout=900, env=None):
-    e = dict(os.environ, CI="1", OMP_NUM_THREADS="1")
-    e.update(env or {})
-    proc = subprocess.run([PY, os.path.join(ROOT, "yade_scripts", scene + ".py"), f"out={out}", *words],
-                          capture_output=True, text=True, timeout=timeout, env=e, cwd=ROOT)
-    return Result(proc, str(out))
+    """launch.run_scene with the words as arguments and a 900 s limit (a run past it fails its test)."""
+    return launch.run_scene(scene, out, words, timeout=timeout, env=env)
 
 
 @pytest.fixture

@@ -1,8 +1,11 @@
-"""Tests of the fragment-size analysis layer (analysis.fragments, analysis.powerlaw_fit).
+"""Tests of the fragment-size analysis layer (engines.model.graph, analysis.run_folder,
+analysis.fragments, analysis.powerlaw_fit).
 
 Pure Python; never imports YADE.  Run:
     /usr/bin/python3 -m pytest -q tests/test_fragments.py
 """
+import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -13,13 +16,58 @@ from scipy.special import zeta
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analysis.fragments import (  # noqa: E402
-    fragment_labels, fragment_sizes, fragments_from_snapshot, load_snapshot,
-    log_binned_distribution)
+    fragment_labels, fragment_sizes, fragments_from_snapshot, log_binned_distribution)
+from analysis.run_folder import RunFolder, RunFolderError, read_snapshot, split_argv  # noqa: E402
+from engines.model.graph import components  # noqa: E402
 from analysis.powerlaw_fit import (  # noqa: E402
     fit_eq2, fit_power_law, likelihood_ratio_test, sample_eq2, theory_exponent)
 
 
-# ---------------------------------------------------------------- graphs
+ROOT = Path(__file__).resolve().parents[1]
+
+
+# ---------------------------------------------------------------- engines.model.graph
+def test_components_hand_made_graph():
+    # 0-1-2 path, 3 isolated, 4-5 edge given twice and reversed, 6 with a self-loop, 7-8-9-7 cycle
+    pairs = [[1, 0], [1, 2], [4, 5], [5, 4], [4, 5], [6, 6], [7, 8], [8, 9], [9, 7]]
+    labels, sizes = components(10, pairs)
+    assert labels.dtype == np.int64 and sizes.dtype == np.int64
+    assert labels.tolist() == [0, 0, 0, 1, 2, 2, 3, 4, 4, 4]      # numbered by smallest vertex
+    assert sizes.tolist() == [3, 1, 2, 1, 3]
+    assert sizes.sum() == 10 and np.all(sizes[labels] == [3, 3, 3, 1, 2, 2, 1, 3, 3, 3])
+
+
+def test_components_numbering_follows_smallest_vertex():
+    # component of vertex 0 reached only through high vertices; 2 and 5 form the second component
+    labels, sizes = components(6, [[4, 0], [3, 4], [5, 2], [1, 3]])
+    assert labels.tolist() == [0, 0, 1, 0, 0, 1] and sizes.tolist() == [4, 2]
+
+
+def test_components_no_edges_and_empty_graph():
+    for pairs in (None, [], np.empty((0, 2), int)):
+        labels, sizes = components(4, pairs)
+        assert labels.tolist() == [0, 1, 2, 3] and sizes.tolist() == [1, 1, 1, 1]
+    labels, sizes = components(0, [])
+    assert labels.size == 0 and sizes.size == 0
+
+
+def test_components_one_big_component():
+    rng = np.random.default_rng(0)
+    n = 200
+    order = rng.permutation(n)                    # a random spanning path plus random chords
+    pairs = np.column_stack([order[:-1], order[1:]])
+    pairs = np.vstack([pairs, rng.integers(0, n, size=(300, 2))])
+    labels, sizes = components(n, pairs)
+    assert np.all(labels == 0) and sizes.tolist() == [n]
+
+
+@pytest.mark.parametrize("n,pairs", [(3, [[0, 3]]), (3, [[-1, 0]]), (3, [[0, 1, 2]]), (3, [0, 1]), (-1, [])])
+def test_components_bad_input(n, pairs):
+    with pytest.raises(ValueError):
+        components(n, pairs)
+
+
+# ---------------------------------------------------------------- fragments
 def test_chain_is_one_fragment():
     bonds = np.array([[i, i + 1] for i in range(9)])
     labels = fragment_labels(10, bonds)
@@ -64,7 +112,7 @@ def _write_snapshot(tmp_path, ids, bonds):
 def test_snapshot_noncontiguous_ids(tmp_path):
     ids = [107, 3, 55, 12, 900, 41]               # file order, masses 10..60 kg
     pf, bf = _write_snapshot(tmp_path, ids, [(3, 55), (55, 107), (900, 41)])
-    snap = load_snapshot(pf, bf)
+    snap = read_snapshot(pf, bf)
     assert snap.ids.tolist() == ids
     assert snap.pos.shape == (6, 3) and snap.vel.shape == (6, 3)
     assert snap.pos[2].tolist() == [2.0, 0.0, -2.5]
@@ -83,7 +131,99 @@ def test_snapshot_header_only_bonds_and_unknown_id(tmp_path):
     assert fragments_from_snapshot(pf, bf).counts.tolist() == [1, 1, 1]
     pf, bf = _write_snapshot(tmp_path, [5, 9, 2], [(5, 7)])
     with pytest.raises(ValueError, match="unknown particle id 7"):
-        load_snapshot(pf, bf)
+        read_snapshot(pf, bf)
+
+
+# ---------------------------------------------------------------- analysis.run_folder
+def _write_run(path, status="complete", summary=True):
+    """A run folder as the runner writes it: two snapshots of 3 particles (ids 7, 3, 5)."""
+    snaps = path / "snapshots"
+    snaps.mkdir(parents=True)
+    man = {"scene": "test", "status": status, "reason": None if status == "complete" else "why",
+           "parameters": {"a": {"value": 1.0, "unit": "m", "given": False},
+                          "seed": {"value": 4, "unit": "-", "given": True}},
+           "info": {"particles": 3}, "steps": 20, "t_sim": 2.0, "wall_s": 1.0}
+    (path / "manifest.json").write_text(json.dumps(man))
+    if summary:
+        (path / "summary.json").write_text(json.dumps({"answer": 42}))
+    (path / "timeseries.csv").write_text("t,step,Ekin\n0.0,0,1.5\n1.0,10,2.5\n")
+    (snaps / "snapshots.csv").write_text("index,t,step,particles,bonds\n0,0.0,0,0000_particles.csv,0000_bonds.csv\n"
+                                         "1,2.0,20,0001_particles.csv,0001_bonds.csv\n")
+    for k, bonds in enumerate(([(7, 3), (3, 5)], [(5, 3)])):
+        rows = ["id,x,y,z,radius,mass,vx,vy,vz"] + [f"{i},{i}.0,0,{k},0.5,2.0,0,0,0" for i in (7, 3, 5)]
+        (snaps / f"000{k}_particles.csv").write_text("\n".join(rows) + "\n")
+        (snaps / f"000{k}_bonds.csv").write_text("id1,id2\n" + "".join(f"{a},{b}\n" for a, b in bonds))
+    return RunFolder(path)
+
+
+def test_run_folder_reads_every_file(tmp_path):
+    run = _write_run(tmp_path / "r")
+    assert run.complete and run.status == "complete" and run.require_complete() is run
+    assert run.params == {"a": 1.0, "seed": 4} and run.units == {"a": "m", "seed": "-"}
+    assert run.info == {"particles": 3} and run.summary == {"answer": 42}
+    assert run.timeseries["Ekin"].tolist() == [1.5, 2.5]
+    assert len(run) == 2 and run.snapshot_times.tolist() == [0.0, 2.0] and run.snapshot_time(-1) == 2.0
+    assert [run.nearest_snapshot(t) for t in (-5, 0.9, 1.0, 1.1, 99)] == [0, 0, 0, 1, 1]  # tie: the first
+    s0, s1 = run.snapshot(0), run.snapshot(-1)
+    assert s0.ids.tolist() == [7, 3, 5] and s0.bonds.tolist() == [[0, 1], [1, 2]]
+    assert s1.bond_ids.tolist() == [[5, 3]] and s1.bonds.tolist() == [[2, 1]]
+    assert s1.index_of(s0.bond_ids).tolist() == [[0, 1], [1, 2]]
+    assert run.particles(1)["z"].tolist() == [1.0, 1.0, 1.0]
+    assert fragments_from_snapshot(*run.snapshot_files(0)).counts.tolist() == [3]
+    assert sorted(fragments_from_snapshot(*run.snapshot_files(1)).counts.tolist()) == [1, 2]
+    with pytest.raises(RunFolderError, match="no snapshot 2"):
+        run.snapshot(2)
+
+
+def test_run_folder_errors(tmp_path):
+    run = _write_run(tmp_path / "r", status="failed", summary=False)
+    assert not run.complete and run.is_run()
+    with pytest.raises(RunFolderError, match="failed, not complete"):
+        run.require_complete()
+    with pytest.raises(RunFolderError, match="no summary.json"):
+        run.summary
+    empty = RunFolder(tmp_path / "nothing")
+    assert not empty.is_run()
+    with pytest.raises(RunFolderError, match="no manifest.json"):
+        empty.manifest
+    (tmp_path / "torn").mkdir()
+    (tmp_path / "torn" / "manifest.json").write_text('{"status": "comp')
+    with pytest.raises(RunFolderError, match="not valid JSON"):
+        RunFolder(tmp_path / "torn").status
+
+
+def test_split_argv(tmp_path):
+    odd = tmp_path / "D_=_0"                       # a run folder with '=' in its name
+    odd.mkdir()
+    assert split_argv(["a=1", "runs/x", str(odd), "b=c=d"]) == (["runs/x", str(odd)], ["a=1", "b=c=d"])
+
+
+# ---------------------------------------------------------------- command lines
+@pytest.mark.parametrize("script,words,name", [
+    ("calving_figures.py", ["fig2=F.png", "times=a,b", "RUN"], "times"),
+    ("calving_figures.py", ["fig2=F.png"], "RUN"),
+    ("creep_k_plot.py", ["out=F.csv", "bogus=1", "RUN"], "bogus"),
+    ("glen_fit.py", ["out=F.json", "calibrate=maybe", "RUN"], "calibrate"),
+    ("glen_fit.py", ["out=F.json", "RUN"], "RUN_DIR"),
+    ("plot_verification.py", ["RUN", "F.png"], "VERIFY_DIR"),
+    ("slope_plots.py", ["RUN", "figdir=FIGS", "only=fig9"], "only"),
+    ("spreading_compare.py", ["run=RUN", "out=OUT", "close=-1"], "close"),
+])
+def test_bad_arguments_exit_2_naming_the_parameter_and_write_nothing(tmp_path, script, words, name):
+    run = _write_run(tmp_path / "run")
+    sub = {"RUN": str(run.path), "F.png": str(tmp_path / "f.png"), "F.csv": str(tmp_path / "f.csv"),
+           "F.json": str(tmp_path / "f.json"), "FIGS": str(tmp_path / "figs"), "OUT": str(tmp_path / "out")}
+    argv = []
+    for w in words:
+        k, eq, v = w.partition("=")
+        argv.append(k + eq + sub.get(v, v) if eq else sub.get(w, w))
+    before = sorted(p.name for p in tmp_path.iterdir())
+    p = subprocess.run([sys.executable, str(ROOT / "analysis" / script), *argv], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"parameter '{name}'" in lines[0], p.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
 # ---------------------------------------------------------------- sampler

@@ -11,8 +11,8 @@ from conftest import PY, ROOT
 
 @pytest.mark.parametrize("kernel", ["native", "haswell", "sandybridge"])
 def test_fast_regression_subset(kernel):
-    p = subprocess.run([PY, "-m", "engines.regress", "fast=1", f"kernel={kernel}"], cwd=ROOT, capture_output=True,
-                       text=True, timeout=900)
+    p = subprocess.run([PY, "-m", "yade_scripts.studies.regress", "fast=1", f"kernel={kernel}"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=900)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "FAIL" not in p.stdout and " 0 failed" in p.stdout
     assert f"kernel={kernel}" in p.stdout
@@ -47,9 +47,14 @@ def test_kernel_settings_differ_here():
     assert native["openblas_core"] != other["openblas_core"] or native["numpy_simd"] != other["numpy_simd"]
 
 
-def test_regress_refuses_unknown_options():
-    p = subprocess.run([PY, "-m", "engines.regress", "fsat=1"], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert p.returncode == 2 and "'fsat'" in p.stderr
+def test_regress_refuses_bad_options_before_running():
+    """Mistyped, out-of-range and inconsistent options: exit 2 with one line naming the option."""
+    for words, name in ((["fsat=1"], "fsat"), (["kernel=avx"], "kernel"), (["runs=7", "spread=1"], "runs"),
+                        (["spread=1", "kernel=haswell"], "spread"), (["fast=2"], "fast")):
+        p = subprocess.run([PY, "-m", "yade_scripts.studies.regress", *words], cwd=ROOT, capture_output=True,
+                           text=True, timeout=60)
+        assert p.returncode == 2 and p.stderr.count("\n") == 1 and f"'{name}'" in p.stderr, (words, p.stderr)
+        assert p.stdout == ""
 
 
 def test_automatic_dt_drops_the_kernel_dependent_bits():

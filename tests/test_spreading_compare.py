@@ -73,6 +73,16 @@ def test_particle_mask_of_a_lattice_block_is_its_rectangle():
         == pytest.approx(sc.mask_area(mp, g), rel=0.01)
 
 
+def test_load_run_refuses_a_folder_that_is_not_a_spreading_run(tmp_path):
+    from analysis.run_folder import RunFolderError
+    with pytest.raises(RunFolderError, match="no manifest.json"):
+        sc.load_run(tmp_path)
+    (tmp_path / "manifest.json").write_text('{"status": "complete", "parameters": {"a": {"value": 1.0}}, '
+                                            '"info": {}}')
+    with pytest.raises(RunFolderError, match="not a spreading run"):
+        sc.load_run(tmp_path)
+
+
 # ---------------------------------------------------------------- a small particle run
 # 12 m block of a = 3 m particles (16); A = 1e7 x real ice (creep time 0.2 s at the base, still 20x
 # the elastic response time) so 10 physical years (about 3 % strain) are 31.6 s simulated

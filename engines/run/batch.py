@@ -6,14 +6,20 @@ Each job gets ``YADE_BATCH=TABLE:LINE`` exactly as under ``yade-batch``, so the
 scene reads the same line the same way; ``key=value`` words replace that column
 for every line (or add it); ``{column}`` in a value is replaced by that line's
 column, e.g. ``out=runs/raw/{description}``.  Unlike ``yade-batch`` this starts no TCP/XML-RPC
-service.  Exits non-zero if any job failed, after printing one line per job.
+service.  Every line's parameters are parsed with the scene's own table before the
+first job starts: a bad value on any line stops the batch with one line naming the
+line and the parameter (exit 2).  Exits 1 if any job failed, after printing one line per job.
 """
+import importlib.util
 import os
 import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
+
+from .params import ParamError, parse
 
 
 def table_lines(path):
@@ -32,6 +38,32 @@ def table_lines(path):
     return header, jobs
 
 
+def scene_words(header, vals):
+    """The key=value words a scene reads from one table line (yade-batch's ! columns and the
+    description are not parameters)."""
+    return [f"{k}={vals[k]}" for k in header if not k.startswith("!") and k != "description" and k in vals]
+
+
+def check_lines(script, header, jobs):
+    """Parse every job line with the scene's table (and its own check) before any job starts."""
+    spec = importlib.util.spec_from_file_location("batch_scene", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    saved = os.environ.pop("YADE_BATCH", None)
+    try:
+        for ln, vals in jobs:
+            try:
+                v, _ = parse(mod.TABLE, scene_words(header, vals))
+                if getattr(mod, "check", None):
+                    mod.check(v)
+            except ParamError as e:
+                e.line = ln
+                raise
+    finally:
+        if saved is not None:
+            os.environ["YADE_BATCH"] = saved
+
+
 def main(argv):
     if len(argv) < 2:
         raise SystemExit(__doc__)
@@ -39,12 +71,22 @@ def main(argv):
     jobs_n, only, over = 2, None, {}
     for w in argv[2:]:
         k, _, v = w.partition("=")
-        if k == "jobs":
-            jobs_n = int(v)
-        elif k == "lines":
-            only = {int(x) for x in v.split(",")}
-        else:
-            over[k] = v
+        try:
+            if k == "jobs":
+                jobs_n = int(v)
+                if not 1 <= jobs_n <= 256:
+                    raise ValueError
+            elif k == "lines":
+                only = {int(x) for x in v.split(",")}
+            else:
+                over[k] = v
+        except ValueError:
+            print(f"error: parameter '{k}': {v!r} is not valid (jobs: an integer 1-256; lines: n,m,...)",
+                  file=sys.stderr)
+            return 2
+    if not os.path.isfile(table) or not os.path.isfile(script):
+        print(f"error: no such file: {table if not os.path.isfile(table) else script}", file=sys.stderr)
+        return 2
     header, jobs = table_lines(table)
     if only:
         jobs = [j for j in jobs if j[0] in only]
@@ -62,6 +104,15 @@ def main(argv):
                 f.write(" ".join(shlex.quote(vals[c]) for c in cols) + "\n")
                 newjobs.append((i + 2, vals))
         table, jobs = path, newjobs
+        header = cols
+    try:
+        check_lines(script, header, jobs)
+    except ParamError as e:
+        where = f"line {e.line} of the table" + (" (with the overrides)" if over else "")
+        print(f"error: {where}: {e}", file=sys.stderr)
+        if tmpdir:
+            shutil.rmtree(tmpdir, ignore_errors=True)
+        return 2
     env = dict(os.environ, OMP_NUM_THREADS="1", CI=os.environ.get("CI", "1"))
     pending = list(jobs)
     running, failed = [], []

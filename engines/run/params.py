@@ -218,10 +218,11 @@ def batch_words():
 
 
 def parse(table, argv=None):
-    """Parse key=value words (sys.argv[1:] by default, or the yade-batch line)."""
-    words = batch_words()
+    """Parse key=value words: ``argv`` if given, else this job's yade-batch line when
+    $YADE_BATCH names one, else sys.argv[1:]."""
+    words = list(argv) if argv is not None else batch_words()
     if words is None:
-        words = list(sys.argv[1:] if argv is None else argv)
+        words = list(sys.argv[1:])
     vals = {n: p.default for n, p in table.items()}
     given = set()
     for w in words:
@@ -229,7 +230,7 @@ def parse(table, argv=None):
             raise ParamError(w, "arguments are key=value")
         k, v = w.split("=", 1)
         if k not in table:
-            raise ParamError(k, "unknown for this scene (known: " + ", ".join(sorted(table)) + ")")
+            raise ParamError(k, "unknown here (known: " + ", ".join(sorted(table)) + ")")
         if k in given:
             raise ParamError(k, "given twice")
         vals[k] = table[k].convert(v)

@@ -37,6 +37,7 @@ import numpy as np
 
 from .outputs import (check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default,
                       project_files, write_json)
+from ..model.graph import components
 from ..yade import env as yade_env
 
 EXIT_UNSTABLE = 3
@@ -183,11 +184,7 @@ class Runner:
         el = float(self.law.elasticEnergy())
         ep = self.epot(pos)
         bonds, contacts, worst = self.bond_scan()
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
-        n = len(self.ids)
-        g = coo_matrix((np.ones(len(bonds)), (bonds[:, 0], bonds[:, 1])), shape=(n, n))
-        nfrag = connected_components(g, directed=False)[0]
+        nfrag = len(components(len(self.ids), bonds)[1])
         row = {"t": float(O.time), "step": int(O.iter), "Ekin": ek, "Eel": el, "Epot": ep,
                "Etot": ek + el + ep, "bonds": len(bonds), "contacts": contacts, "fragments": int(nfrag),
                "max_overlap": worst}

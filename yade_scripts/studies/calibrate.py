@@ -1,17 +1,25 @@
 """Regenerate data/calibration.json: the HCP modulus factor C (E = C kn / a) and the
 lattice Poisson ratios, by static linear solves of HCP blocks of growing size
-(no YADE needed).  Run:  /usr/bin/python3 -m yade_scripts.studies.calibrate   (make calibrate)."""
+(no YADE needed).  Run:  /usr/bin/python3 -m yade_scripts.studies.calibrate   (make calibrate).
+It takes no options (``TABLE`` is empty: any word is refused)."""
 import sys
 import time
 
-
 from engines.model import calibration, lattice, stiffness
+from engines.run import params
+from engines.run.params import ParamError
+
+TABLE = {}
 
 COMBOS = [(1.0 / 13.0, 2.0)]   # (shear_ratio, alpha_kr): the defaults (nu = 0.3 in 2D)
 SIZES = [8, 12, 16]
 
 
-def main():
+def main(argv):
+    try:
+        params.parse(TABLE, argv)
+    except ParamError as e:
+        params.fail(e)
     out = {"hcp": []}
     for r, akr in COMBOS:
         rows = []
@@ -28,7 +36,8 @@ def main():
         out["hcp"].append({"shear_ratio": r, "alpha_kr": akr, "C": best["C"], "nu_xz": best["nu_xz"],
                            "nu_xy": best["nu_xy"], "by_size": rows})
     calibration.update("hcp", out["hcp"])   # keeps the creep section (make calibrate-creep)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main(sys.argv[1:]))

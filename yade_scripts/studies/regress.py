@@ -13,7 +13,7 @@ tolerance, a run failed, or a value is missing.
 Determinism scope.  A seeded one-thread run is bit-identical on one machine.
 Across CPUs, OpenBLAS and numpy pick other kernels (AVX-512 or not), so BLAS and
 LAPACK results differ in their last bits; the scenes keep those bits out of the
-trajectory (the automatic dt is rounded down to 3 digits, see engines/scene.py),
+trajectory (the automatic dt is rounded down to 3 digits, see engines/run/setup.py),
 so the elastic cases reproduce to round-off on any x86-64 and are held to
 ``default_rel_tol`` (1e-6).  A case whose numbers come out of a chaotic process
 (stochastic creep, fracture cascades) cannot be bit-identical across machines in
@@ -41,9 +41,10 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from engines.run.params import ParamError
+from engines.run import launch, params
+from engines.run.params import Param, ParamError
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = launch.ROOT
 GOLDEN = os.path.join(ROOT, "data", "golden.json")
 AVX512 = ["AVX512F", "AVX512CD", "AVX512_SKX", "AVX512_CLX", "AVX512_CNL", "AVX512_ICL"]
 KERNELS = {
@@ -53,6 +54,19 @@ KERNELS = {
 }
 CHAOS_FACTOR = 3.0          # tolerance of a chaotic number = this x its largest measured deviation
 ULPS = (-3, -2, -1, 1, 2, 3)
+
+TABLE = {p.name: p for p in (
+    Param("fast", bool, False, "-", "only the cases marked fast in data/golden.json", "choice (make test)"),
+    Param("kernel", str, "native", "-", "BLAS/numpy kernel setting of the runs (module docstring)", "choice",
+          choices=tuple(KERNELS)),
+    Param("jobs", int, 2, "-", "cases run at a time", "choice", lo=1, hi=64),
+    Param("update", bool, False, "-", "write the measured values into data/golden.json as the new goldens",
+          "choice (make regress-update)"),
+    Param("spread", bool, False, "-", "re-measure each number's deviation under dt moved by 1-3 ulp and set kinds "
+          "and tolerances in data/golden.json", "choice (make regress-spread)"),
+    Param("runs", int, 6, "-", "spread: perturbed runs per case (the first of dt moved by -3, -2, -1, +1, +2, "
+          "+3 ulp)", "choice", lo=1, hi=len(ULPS)),
+)}
 
 
 def kernel_env(name):
@@ -82,7 +96,7 @@ def kernel_report(name):
             "cpu=[l.split(':',1)[1].strip() for l in open('/proc/cpuinfo') if l.startswith('model name')][:1]\n"
             "print(json.dumps({'openblas_core':core,'numpy_simd':[x for x in d if f.get(x)],\n"
             "  'numpy':numpy.__version__,'cpu':cpu[0] if cpu else platform.processor()}))\n")
-    p = subprocess.run(["/usr/bin/python3", "-c", code], capture_output=True, text=True,
+    p = subprocess.run([launch.PY, "-c", code], capture_output=True, text=True,
                        env=dict(os.environ, **kernel_env(name)))
     rep = json.loads(p.stdout) if p.returncode == 0 else {}
     return {"kernel": name, **kernel_env(name), **rep}
@@ -95,18 +109,16 @@ def lookup(d, path):
 
 
 def run_case(case, kernel="native", extra=(), tag=""):
+    """Run one golden case (``extra`` words replace the case's own); its exit status, last
+    stderr line, dt and headline numbers (None where missing)."""
     out = os.path.join(ROOT, "runs", "regress", kernel, case["name"] + tag)
-    env = dict(os.environ, CI="1", OMP_NUM_THREADS="1", **kernel_env(kernel))
-    keys = {w.split("=", 1)[0] for w in extra}             # extra words replace the case's own
+    keys = {w.split("=", 1)[0] for w in extra}
     words = [w for w in case["words"] if w.split("=", 1)[0] not in keys] + list(extra)
-    p = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "yade_scripts", case["scene"] + ".py"),
-                        f"out={out}", *words], capture_output=True, text=True, env=env)
-    res = {"rc": p.returncode, "err": (p.stderr.strip().splitlines() or [""])[-1], "values": {}, "dt": None}
-    if p.returncode == 0:
-        with open(os.path.join(out, "summary.json")) as f:
-            s = json.load(f)
-        with open(os.path.join(out, "manifest.json")) as f:
-            res["dt"] = json.load(f)["dt"]
+    r = launch.run_scene(case["scene"], out, words, threads=1, env=kernel_env(kernel))
+    res = {"rc": r.rc, "err": r.last_line(), "values": {}, "dt": None}
+    if r.rc == 0:
+        s = r.summary
+        res["dt"] = r.manifest["dt"]
         for key in case["golden"]:
             try:
                 res["values"][key] = float(lookup(s, key))
@@ -192,44 +204,26 @@ def classify(case, base, perturbed, ulps, default_rel):
     return lines
 
 
-OPTIONS = {"fast": int, "update": int, "jobs": int, "kernel": str, "spread": int, "runs": int}
-
-
-def parse_options(argv):
-    """key=value options (unknown or repeated keys are refused, as for scenes)."""
-    opts = {}
-    for w in argv:
-        k, eq, v = w.partition("=")
-        if not eq or k not in OPTIONS:
-            raise ParamError(k, "unknown option (known: " + ", ".join(sorted(OPTIONS)) + ")")
-        if k in opts:
-            raise ParamError(k, "given twice")
-        try:
-            opts[k] = OPTIONS[k](v)
-        except ValueError:
-            raise ParamError(k, f"expected {OPTIONS[k].__name__}, got {v!r}") from None
-    if opts.get("kernel", "native") not in KERNELS:
-        raise ParamError("kernel", "must be one of " + ", ".join(KERNELS))
-    if opts.get("jobs", 2) < 1 or opts.get("runs", 6) < 1:
-        raise ParamError("jobs" if opts.get("jobs", 2) < 1 else "runs", "must be at least 1")
+def options(argv):
+    """The options as a dict (TABLE); raises ParamError."""
+    opts, _ = params.parse(TABLE, argv)
     for k in ("spread", "update"):
-        if opts.get(k) and opts.get("kernel", "native") != "native":
+        if opts[k] and opts["kernel"] != "native":
             raise ParamError(k, "golden values are written from the native kernels only")
     return opts
 
 
 def main(argv):
     try:
-        opts = parse_options(argv)
+        opts = options(argv)
     except ParamError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    kernel, jobs = opts.get("kernel", "native"), opts.get("jobs", 2)
+        params.fail(e)
+    kernel, jobs = opts["kernel"], opts["jobs"]
     with open(GOLDEN) as f:
         gold = json.load(f)
-    cases = [c for c in gold["cases"] if c.get("fast") or not opts.get("fast")]
-    if opts.get("spread"):
-        for line in measure_spread(gold, cases, jobs, opts.get("runs", 6)):
+    cases = [c for c in gold["cases"] if c.get("fast") or not opts["fast"]]
+    if opts["spread"]:
+        for line in measure_spread(gold, cases, jobs, opts["runs"]):
             print(line)
         gold["produced_with"] = kernel_report(kernel)
         with open(GOLDEN, "w") as f:
@@ -237,7 +231,7 @@ def main(argv):
         return 0
     with ThreadPoolExecutor(jobs) as ex:
         results = list(ex.map(lambda c: run_case(c, kernel), cases))
-    rows, bad = compare(gold, cases, results, opts.get("update"))
+    rows, bad = compare(gold, cases, results, opts["update"])
     made = gold.get("produced_with", {})
     now = kernel_report(kernel)
     print(f"golden values produced with: {_describe(made)}")
@@ -248,7 +242,7 @@ def main(argv):
     for row in rows:
         print("| " + " | ".join(row) + " |")
     print(f"{sum(1 for r in rows if r[-1] == 'pass')} passed, {bad} failed")
-    if opts.get("update"):
+    if opts["update"]:
         gold["produced_with"] = now
         with open(GOLDEN, "w") as f:
             json.dump(gold, f, indent=1)

@@ -1,55 +1,42 @@
 """Error against run time: work-precision report of every verification with an outside reference.
 
-    /usr/bin/python3 -m yade_scripts.studies.report [out=report] [quick=1] [only=modulus,draft] [jobs=1] [render=1]
-                                                                                       (make report)
+    /usr/bin/python3 -m yade_scripts.studies.report [out=report] [quick=1] [only=modulus,draft] [jobs=1]
+                                                    [render=1] [runs=FOLDER]                (make report)
 
-For each verification a base case is run, then each knob is swept on its own
-around it (the others stay at the base): the time step as a fraction of the
-stable limit (``dt_safety``), the particle diameter ``a`` (resolution), the
-engine period K where the scene has an engine (``melt_period``,
-``water_period``), the softening of ice for creep (``A_sim``), the run length or
-the loading rate where the measurement depends on them, and the OpenMP threads
-(1, 2).  Every run's error is measured against the outside reference
-(|relative error|) and its cost is the wall time in its manifest.  Written to
-``out``:
-
-* ``report.md`` -- one work-precision plot per verification, the table of all runs,
-  and the recommended settings: the cheapest measured setting whose error
-  (plus its statistical uncertainty, where the scene reports one) is within 1 %,
-  5 % and 20 % -- "not reached" where no measured run is;
-* ``report_<verification>.png`` (error on log y, wall time on log x, one curve per
-  knob) and ``report_<verification>.csv`` (the rows behind the plot);
-* ``report_meta.json`` (notes, total time, git revision): ``render=1`` rebuilds the
-  plots and report.md from the CSVs and this file without running anything.
-
-Runs go to ``runs/report/<verification>/<knob>_<value>``, one process at a time by
-default: the wall time is the quantity measured, and concurrent runs on a 2-core
-machine would distort it (``jobs=2`` runs two at a time; threads > 1 cases always
-run alone, after the others).  ``quick=1`` sweeps two values per knob on cheap
-bases, 2-thread runs only for the modulus and no optional entries (a smoke run of
-about 3 min).  ``only=NAME,...`` reruns those verifications and keeps the others' CSVs.
-
-Verifications whose scene or headline number does not exist yet (the continuum
-spreading comparison, the fragment-size exponent of a calving run) are checked
-with one short run and skipped with a note saying what is missing.
+This module holds the catalogue of verifications (scene, base case, knobs, how the
+error is read from a run) and runs the sweeps through engines/run/launch.py;
+analysis/work_precision.py turns the rows into recommendations, plots and
+report.md.  The method: docs/report_method.md.  The options: ``TABLE``.
 """
-import csv
-import importlib.util
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
+from analysis import work_precision as wp
+from engines.run import launch, params
+from engines.run.params import Param, ParamError
+
 from .regress import lookup
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-PY = "/usr/bin/python3"
-TARGETS = (0.01, 0.05, 0.20)
-ERR_FLOOR = 1e-6          # errors below this are drawn at this value on the log axis
+ROOT = launch.ROOT
+
+TABLE = {p.name: p for p in (
+    Param("out", str, "report", "-", "folder of report.md, the plots, CSVs and report_meta.json (relative to the "
+          "checkout's root)", "choice"),
+    Param("quick", bool, False, "-", "smoke run: two values per knob on cheap bases, no optional entries", "choice"),
+    Param("only", str, "", "-", "comma-separated verifications to rerun; the others' CSVs are kept (default: all)",
+          "choice"),
+    Param("jobs", int, 1, "-", "runs at a time (wall time is the quantity measured: 1 on a shared machine)",
+          "choice", lo=1, hi=64),
+    Param("render", bool, False, "-", "rebuild the plots and report.md from the CSVs in out, without running",
+          "choice"),
+    Param("runs", str, "", "-", "folder of the runs (default runs/report, runs/report_quick with quick=1)",
+          "choice"),
+)}
 
 
 # ------------------------------------------------------------------ definitions
@@ -119,7 +106,6 @@ def rel(key, ref_key=None, ref=None, sigma_key=None):
 
 def spreading_error(s, m):
     """Relative error of the base-width growth by the last comparison time against the FEM."""
-    sys.path.insert(0, ROOT)
     from analysis import spreading_compare as sc
     out = m["parameters"]["out"]["value"]
     run = sc.load_run(out if os.path.isabs(out) else os.path.join(ROOT, out))
@@ -249,47 +235,37 @@ _LIMITS = {}
 
 
 def _scene_table(scene):
-    path = os.path.join(ROOT, "yade_scripts", scene + ".py")
-    spec = importlib.util.spec_from_file_location(f"_report_scene_{scene}", path)
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(f"_report_scene_{scene}", launch.scene_path(scene))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod.TABLE
 
 
+def word(words, key, default):
+    """The value of the last ``key=`` word, ``default`` if there is none."""
+    vals = [w.split("=", 1)[1] for w in words if w.split("=", 1)[0] == key]
+    return vals[-1] if vals else default
+
+
 def stable_limit(scene, words):
     """The guard's stable dt for these words (pure numpy, as the scene computes it before YADE starts)."""
-    from . import params, scene as sc
-    key = (scene, tuple(w for w in words if w.split("=")[0] not in ("t_end", "melt_period", "record_every", "dt_safety", "threads")))
+    from engines.run.setup import Setup
+    skip = ("t_end", "melt_period", "record_every", "dt_safety", "threads")
+    key = (scene, tuple(w for w in words if w.split("=")[0] not in skip))
     if key not in _LIMITS:
         vals, _ = params.parse(_scene_table(scene), list(key[1]))
-        _LIMITS[key] = sc.Setup(vals).dt_limit
+        _LIMITS[key] = Setup(vals).dt_limit
     return _LIMITS[key]
 
 
 def glen_pass(words):
     """melt_period keeping the base case's melt-pass interval (scaled with 1/lambda) for these words."""
-    kv = dict(w.split("=", 1) for w in words)
-    A = float(kv.get("A", GLEN_A))
+    A = float(word(words, "A", GLEN_A))
     base_dt = 0.3 * stable_limit("glen_creep", glen_words())
-    dt = float(kv.get("dt_safety", 0.3)) * stable_limit("glen_creep", words)
+    dt = float(word(words, "dt_safety", 0.3)) * stable_limit("glen_creep", words)
     T = GLEN_K0 * base_dt * glen_lambda(GLEN_A) / glen_lambda(A)
     return max(1, int(round(T / dt)))
-
-
-def run_scene(scene, out, words, threads=1):
-    """Run one scene headless; return (exit status, manifest or None, summary or None, last stderr line)."""
-    env = dict(os.environ, CI="1", OMP_NUM_THREADS=str(threads), MPLBACKEND="Agg")
-    p = subprocess.run([PY, os.path.join(ROOT, "yade_scripts", scene + ".py"), f"out={out}", *words],
-                       capture_output=True, text=True, env=env, cwd=ROOT)
-    err = [ln for ln in p.stderr.strip().splitlines() if ln.strip()]
-    man = summ = None
-    if os.path.exists(os.path.join(out, "manifest.json")):
-        with open(os.path.join(out, "manifest.json")) as f:
-            man = json.load(f)
-    if p.returncode == 0 and os.path.exists(os.path.join(out, "summary.json")):
-        with open(os.path.join(out, "summary.json")) as f:
-            summ = json.load(f)
-    return p.returncode, man, summ, (err[-1] if err else "")
 
 
 def plan(ver, quick):
@@ -297,7 +273,10 @@ def plan(ver, quick):
     base = ver.quick_base if (quick and ver.quick_base) else ver.base
     runs = [("base", None, list(base), True)]
     for k in ver.knobs:
-        for val in (k.quick if quick else k.values):
+        values = k.values
+        if quick:
+            values = k.quick if k.quick is not None else [k.base] + [v for v in k.values if v != k.base][:1]
+        for val in values:
             if val == k.base:
                 continue
             runs.append((k.name, val, merge(base, k.words(val)), False))
@@ -315,20 +294,20 @@ def slug(s):
 
 
 def measure(ver, item, tmp):
+    """Run one item of plan() and return its row (analysis/work_precision.py's COLS)."""
     knob, val, words, is_base = item
     out = os.path.join(tmp, ver.name, "base" if is_base else slug(f"{knob.split(' (')[0]}_{val:g}"))
-    threads = int(dict(w.split("=", 1) for w in words).get("threads", 1))
-    t0 = time.time()
-    rc, man, summ, msg = run_scene(ver.scene, out, words, threads)
+    r = launch.run_scene(ver.scene, out, words)
+    man = r.json("manifest.json", None) or {}
+    summ = r.json("summary.json", None) if r.rc == 0 else None
     row = {"verification": ver.name, "knob": knob, "value": "" if val is None else f"{val:g}",
-           "words": " ".join(words), "exit": rc, "status": (man or {}).get("status", "none"),
-           "wall_s": (man or {}).get("wall_s", round(time.time() - t0, 3)),
-           "dt": (man or {}).get("dt"), "dt_over_limit": None, "steps": (man or {}).get("steps"),
-           "particles": ((man or {}).get("info") or {}).get("particles"),
-           "error": None, "abs_error": None, "sigma": None, "message": "" if rc == 0 else msg}
-    if man and man.get("dt") and man.get("dt_limit"):
+           "words": " ".join(words), "exit": r.rc, "status": man.get("status", "none"),
+           "wall_s": man.get("wall_s", round(r.wall_s, 3)), "dt": man.get("dt"), "dt_over_limit": None,
+           "steps": man.get("steps"), "particles": (man.get("info") or {}).get("particles"),
+           "error": None, "abs_error": None, "sigma": None, "message": "" if r.rc == 0 else r.last_line()}
+    if man.get("dt") and man.get("dt_limit"):
         row["dt_over_limit"] = man["dt"] / man["dt_limit"]
-    if rc == 0 and summ is not None and row["status"] == "complete":
+    if r.rc == 0 and summ is not None and row["status"] == "complete":
         try:
             e, s = ver.error(summ, man)
             if math.isfinite(e):
@@ -338,27 +317,36 @@ def measure(ver, item, tmp):
     return row
 
 
-def sources_fingerprint():
-    """md5 over the engines and scenes the runs execute (the tree may change while a report runs)."""
-    import glob
+def fingerprint_files(scenes):
+    """What runs of these scenes execute: each scene script and every project module it imports
+    (engines/run/deps.py), and data/calibration.json; paths relative to ROOT, sorted."""
+    from engines.run.deps import closure
+    files = closure([launch.scene_path(s) for s in scenes])
+    return sorted(set(files) | {os.path.join("data", "calibration.json")})
+
+
+def sources_fingerprint(files):
+    """md5 (12 hex digits) over the names and contents of ``files`` (relative to ROOT); a missing
+    file counts by its name only."""
     import hashlib
     h = hashlib.md5()
-    for f in sorted(glob.glob(os.path.join(ROOT, "engines", "*.py")) + glob.glob(os.path.join(ROOT, "yade_scripts",
-                                                                                               "*.py"))):
-        if os.path.basename(f) == "report.py":
-            continue
-        with open(f, "rb") as fh:
-            h.update(f.encode() + fh.read())
+    for f in sorted(files):
+        h.update(f.encode() + b"\0")
+        path = os.path.join(ROOT, f)
+        if os.path.exists(path):
+            with open(path, "rb") as fh:
+                h.update(fh.read())
     return h.hexdigest()[:12]
 
 
 def run_verification(ver, quick, tmp, jobs, log):
+    """Rows of every run of a verification (the base first) and its note."""
     if ver.optional and quick:
         return [], "skipped in quick mode (optional entry: the full report checks whether it can run)."
     if ver.requires and not os.path.exists(os.path.join(ROOT, ver.requires)):
-        return [], f"skipped: `{ver.requires}` does not exist yet. {ver.note}"
-    if not os.path.exists(os.path.join(ROOT, "yade_scripts", ver.scene + ".py")):
-        return [], f"skipped: scene `yade_scripts/{ver.scene}.py` does not exist yet."
+        return [], f"skipped: `{ver.requires}` is missing. {ver.note}"
+    if not os.path.exists(launch.scene_path(ver.scene)):
+        return [], f"skipped: scene `yade_scripts/{ver.scene}.py` is missing."
     items = plan(ver, quick)
     # the base first: if its headline number is missing (optional entries) the sweep is not run
     base = measure(ver, items[0], tmp)
@@ -368,7 +356,7 @@ def run_verification(ver, quick, tmp, jobs, log):
         if ver.optional:
             return [base], f"skipped: the base run gave no error ({why}). {ver.note}"
         return [base], f"base run failed: {why}"
-    alone = [it for it in items[1:] if "threads=" in " ".join(it[2]) and "threads=1" not in it[2]]
+    alone = [it for it in items[1:] if launch.threads_of(it[2]) > 1]
     rest = [it for it in items[1:] if it not in alone]
     rows = [base]
     with ThreadPoolExecutor(max(1, jobs)) as ex:
@@ -382,257 +370,9 @@ def run_verification(ver, quick, tmp, jobs, log):
     return rows, ver.note
 
 
-# ------------------------------------------------------------------ analysis (pure functions)
-def conservative_error(row):
-    """|error| plus its 1-sigma uncertainty where the scene reports one (None if no error)."""
-    if row.get("abs_error") in (None, ""):
-        return None
-    e = float(row["abs_error"])
-    s = row.get("sigma")
-    if s not in (None, "") and math.isfinite(float(s)):
-        e += abs(float(s))
-    return e
-
-
-def recommend(rows, targets=TARGETS):
-    """For each target error: the cheapest measured row (least wall time) whose conservative error is
-    within it, or None ("not reached")."""
-    out = {}
-    ok = [r for r in rows if conservative_error(r) is not None and r.get("wall_s") not in (None, "")]
-    for t in targets:
-        cand = [r for r in ok if conservative_error(r) <= t]
-        out[t] = min(cand, key=lambda r: float(r["wall_s"])) if cand else None
-    return out
-
-
-def trend(rows, knob):
-    """Errors along a knob's sweep ordered by value (base included), for the 'surprises' notes."""
-    base = [r for r in rows if r["knob"] == "base"]
-    pts = [r for r in rows if r["knob"] == knob] + base
-    return pts
-
-
-COLS = ["verification", "knob", "value", "words", "exit", "status", "wall_s", "dt", "dt_over_limit", "steps",
-        "particles", "error", "abs_error", "sigma", "message"]
-
-
-def read_csv(path):
-    """Rows written by write_csv, with numbers back as numbers (empty = None)."""
-    num = ("wall_s", "dt", "dt_over_limit", "error", "abs_error", "sigma")
-    rows = []
-    with open(path) as f:
-        for r in csv.DictReader(f):
-            for k in num:
-                r[k] = float(r[k]) if r.get(k) not in (None, "") else None
-            for k in ("exit", "steps", "particles"):
-                r[k] = int(float(r[k])) if r.get(k) not in (None, "") else None
-            rows.append(r)
-    return rows
-
-
-def write_csv(path, rows):
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-
-
-def plot(path, ver, rows):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    base = [r for r in rows if r["knob"] == "base" and r["abs_error"] is not None]
-    knobs = []
-    for r in rows:
-        if r["knob"] != "base" and r["knob"] not in knobs:
-            knobs.append(r["knob"])
-    bval = {k.name: k.base for k in ver.knobs}
-    for i, kn in enumerate(knobs):
-        pts = [(float(r["value"]), r) for r in rows if r["knob"] == kn and r["abs_error"] is not None]
-        pts += [(bval[kn], b) for b in base if kn in bval]
-        pts.sort(key=lambda p: p[0])
-        if not pts:
-            continue
-        x = [float(r["wall_s"]) for _, r in pts]
-        y = [max(ERR_FLOOR, r["abs_error"]) for _, r in pts]
-        ln, = ax.plot(x, y, "o-", color=f"C{i}", label=kn, ms=5)
-        for val, r in pts:
-            if r["knob"] == "base":
-                continue
-            ax.annotate(f"{val:g}", (float(r["wall_s"]), max(ERR_FLOOR, r["abs_error"])), fontsize=7,
-                        color=ln.get_color(), xytext=(3, 3), textcoords="offset points")
-            if r.get("sigma") not in (None, ""):
-                ax.errorbar([float(r["wall_s"])], [max(ERR_FLOOR, r["abs_error"])], yerr=[[0], [abs(r["sigma"])]],
-                            color=ln.get_color(), capsize=2, lw=0.8)
-    for b in base:
-        ax.plot([float(b["wall_s"])], [max(ERR_FLOOR, b["abs_error"])], "k*", ms=13, zorder=5, label="base case")
-    for t in TARGETS:
-        ax.axhline(t, color="0.6", ls=":", lw=0.8)
-        ax.text(0.0, t, f" {100 * t:g} %", transform=ax.get_yaxis_transform(),
-                fontsize=7, color="0.4", va="bottom")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wall time of the run (s, one process)")
-    ax.set_ylabel("|relative error| against the reference")
-    ax.set_title(ver.title, fontsize=10)
-    ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def fmt_err(r):
-    if r.get("error") is None:
-        return "–"
-    s = f"{100 * r['error']:+.2f} %"
-    if r.get("sigma") not in (None, ""):
-        s += f" ± {100 * abs(r['sigma']):.2f}"
-    return s
-
-
-def setting_text(r, base_words):
-    if r["knob"] == "base":
-        return "base case"
-    diff = [w for w in r["words"].split() if w not in base_words]
-    return f"{r['knob']} = {r['value']} (`{' '.join(diff)}`)"
-
-
-def notes_for(ver, rows):
-    """Plain-language observations: refinements that do not reduce the error, failures."""
-    out = []
-    base = [r for r in rows if r["knob"] == "base"]
-    if not base or base[0]["abs_error"] is None:
-        return out
-    b = base[0]
-    bv = {k.name: k.base for k in ver.knobs}
-    for kn in dict.fromkeys(r["knob"] for r in rows if r["knob"] not in ("base", "threads")):
-        if kn not in bv:
-            continue
-        bval = bv[kn]
-        pts = sorted([(float(r["value"]), r) for r in rows if r["knob"] == kn] + [(bval, b)], key=lambda p: p[0])
-        bad = [(v, r) for v, r in pts if r["abs_error"] is None]
-        for v, r in bad:
-            out.append(f"{kn} = {v:g}: no error measured ({r['status']}, exit {r['exit']}: {r['message'][:100]})")
-        good = [(v, r) for v, r in pts if r["abs_error"] is not None]
-        if len(good) < 3 or kn == "threads":
-            continue
-        for v, r in good:
-            if r["abs_error"] > max(5 * b["abs_error"], 0.01) and r is not b:
-                out.append(f"{kn} = {v:g}: error {100 * r['error']:+.3g} %, {r['abs_error'] / max(b['abs_error'], ERR_FLOOR):.0f}"
-                           f" times the base case's ({100 * b['error']:+.3g} %)")
-        # along the sweep in the direction of refinement (towards the dearer end; single wall times are noisy)
-        by_cost = good if float(good[-1][1]["wall_s"]) >= float(good[0][1]["wall_s"]) else good[::-1]
-        rises = [(v0, v1) for (v0, r0), (v1, r1) in zip(by_cost, by_cost[1:])
-                 if r1["abs_error"] > 1.5 * r0["abs_error"] and r1["abs_error"] > 0.002]
-        if rises:
-            out.append(f"{kn}: the error does not fall monotonically with refinement: it grows from "
-                       f"{rises[0][0]:g} to the finer/dearer {rises[0][1]:g}" + (f" (and {len(rises) - 1} more such step{'s' if len(rises) > 2 else ''})"
-                                             if len(rises) > 1 else ""))
-        errs = [r["abs_error"] for _, r in good]
-        walls = [float(r["wall_s"]) for _, r in good]
-        # "refinement" = the more expensive end of the sweep
-        cheap, dear = (good[0], good[-1]) if walls[0] < walls[-1] else (good[-1], good[0])
-        spread = max(errs) / max(min(errs), ERR_FLOOR)
-        if dear[1]["abs_error"] >= 0.8 * cheap[1]["abs_error"]:
-            out.append(f"{kn}: the most expensive setting ({dear[0]:g}) is not more accurate than the cheapest "
-                       f"({cheap[0]:g}): {100 * dear[1]['abs_error']:.2g} % vs {100 * cheap[1]['abs_error']:.2g} %"
-                       + (" (within a factor 2 across the sweep: this knob does not control the error here)"
-                          if spread < 2 else ""))
-    th = [r for r in rows if r["knob"] == "threads" and r["abs_error"] is not None]
-    for r in th:
-        same = r["error"] == b["error"]
-        out.append(f"threads = {r['value']}: wall {float(r['wall_s']):.1f} s vs {float(b['wall_s']):.1f} s on one "
-                   f"thread ({float(r['wall_s']) / float(b['wall_s']):.1f}x); error "
-                   + ("bitwise identical" if same else
-                      f"not identical (differs by {abs(r['error'] - b['error']):.2g}: multi-threaded runs are not "
-                      "deterministic)"))
-    return out
-
-
 def git_rev():
     from engines.run.runner import git_revision
-    try:
-        return git_revision(ROOT)
-    except Exception:          # no git: the report still stands
-        return "unknown"
-
-
-def provenance(measured, names, rev, jobs):
-    """Group the entries ``names`` by the (git revision, jobs) they were measured with;
-    entries without a record take the report's own ``rev`` and ``jobs``."""
-    groups = {}
-    for n in names:
-        e = (measured or {}).get(n, {})
-        groups.setdefault((e.get("rev", rev), e.get("jobs", jobs)), []).append(n)
-    return groups
-
-
-def at_a_time(jobs):
-    return f"{jobs} run{'s' if (jobs or 1) > 1 else ''} at a time"
-
-
-def write_markdown(path, results, total_s, quick, jobs, rev=None, measured=None):
-    groups = provenance(measured, [v.name for v, rows, _ in results if rows], rev, jobs)
-    if len(groups) > 1:
-        # a partial rerun (only=...): say which entries were measured when
-        how = "; ".join(f"{', '.join(ns)}: git {r}, {at_a_time(j)}" for (r, j), ns in groups.items())
-        runs_text, rev = f"entries measured in more than one run ({how}). ", None
-    else:
-        (rev, j), = groups or {(rev, jobs): []}
-        runs_text = f"{at_a_time(j)} on this machine. "
-    L = ["# Error against run time", "",
-         f"Generated by `make report` (engines/report.py){' in quick mode (quick=1: a smoke run)' if quick else ''}; "
-         f"{total_s / 60:.1f} min of sweeps in all, " + runs_text +
-         "Each verification has a base case (black star); each knob is then varied alone. Error: |relative error| "
-         "of the headline number against the outside reference; cost: the run's wall time from its manifest "
-         "(one process; the machine is shared, so absolute times drift by tens of per cent -- compare within one "
-         "report). Every plot's data is in the CSV next to it; the runs are in `runs/report/`."
-         + (f" Code: git {rev}." if rev else ""), "",
-         "Mass or density scaling: the project offers none (engines/params.py has no such parameter; `rho` is "
-         "the physical density and the stable dt follows from it), so it is not a knob here. The speed-up of creep "
-         "is A_sim (the softening of ice).", ""]
-    L += ["## Recommended settings", "",
-          "The cheapest measured setting whose error is within the target (for Glen's law: |error| + its 1-sigma "
-          "statistical uncertainty). Only measured settings are offered: a combination of knobs was not run. "
-          "\"not reached\" means no measured run met the target. A recommendation is one measured run: where the "
-          "error is not controlled by the knob that was changed (see each section's observations), a cheap "
-          "setting can meet a target by coincidence -- read it with the plot.", "",
-          "| verification | target | setting | error | wall (s) |", "|---|---|---|---|---|"]
-    for ver, rows, note in results:
-        if not rows or all(r["abs_error"] is None for r in rows):
-            L.append(f"| {ver.name} | – | {note.split('.')[0]} | – | – |")
-            continue
-        rec = recommend(rows)
-        bw = set(rows[0]["words"].split())
-        for t in TARGETS:
-            r = rec[t]
-            if r is None:
-                L.append(f"| {ver.name} | {100 * t:g} % | not reached | – | – |")
-            else:
-                L.append(f"| {ver.name} | {100 * t:g} % | {setting_text(r, bw)} | {fmt_err(r)} | "
-                         f"{float(r['wall_s']):.1f} |")
-    L.append("")
-    for ver, rows, note in results:
-        L += [f"## {ver.title}", "", f"Scene `yade_scripts/{ver.scene}.py`; reference: {ver.reference}.", ""]
-        if not rows or all(r["abs_error"] is None for r in rows):
-            L += [f"**{note}**", ""]
-            continue
-        L += [f"Base case: `{rows[0]['words']}`." + (f" {note}" if note else ""), "",
-              f"![{ver.name}](report_{ver.name}.png)", "", f"Data: [report_{ver.name}.csv](report_{ver.name}.csv)", "",
-              "| knob | value | error | dt/limit | steps | particles | wall (s) |", "|---|---|---|---|---|---|---|"]
-        for r in rows:
-            d = f"{r['dt_over_limit']:.2f}" if r.get("dt_over_limit") else "–"
-            val = "(base)" if r["knob"] == "base" else r["value"]
-            err = fmt_err(r) if r["abs_error"] is not None else f"– ({r['status']}: {r['message'][:60]})"
-            L.append(f"| {r['knob']} | {val} | {err} | {d} | {r['steps'] or '–'} | {r['particles'] or '–'} | "
-                     f"{float(r['wall_s']):.1f} |")
-        obs = notes_for(ver, rows)
-        if obs:
-            L += ["", "Observations (computed from the table):", ""] + [f"- {o}" for o in obs]
-        L.append("")
-    with open(path, "w") as f:
-        f.write("\n".join(L) + "\n")
+    return git_revision(ROOT)
 
 
 # ------------------------------------------------------------------ main
@@ -646,24 +386,41 @@ def render(out, meta_path):
     for ver in verifications():
         path = os.path.join(out, f"report_{ver.name}.csv")
         if os.path.exists(path):
-            rows = read_csv(path)
-            plot(os.path.join(out, f"report_{ver.name}.png"), ver, rows)
+            rows = wp.read_csv(path)
+            wp.plot(os.path.join(out, f"report_{ver.name}.png"), ver, rows)
             results.append((ver, rows, meta["notes"].get(ver.name, ver.note)))
         else:
             results.append((ver, [], meta["notes"].get(ver.name, f"skipped: not measured in the last run. {ver.note}")))
-    write_markdown(os.path.join(out, "report.md"), results, meta["total_s"], meta["quick"], meta["jobs"],
-                   rev=meta["rev"], measured=meta.get("measured"))
+    wp.write_markdown(os.path.join(out, "report.md"), results, meta["total_s"], meta["quick"], meta["jobs"],
+                      rev=meta["rev"], measured=meta.get("measured"))
     return 0
 
 
+def options(argv):
+    """The options as a dict (TABLE); raises ParamError."""
+    opts, _ = params.parse(TABLE, argv)
+    names = [v.name for v in verifications()]
+    only = [n for n in opts["only"].split(",") if n] if opts["only"] else []
+    bad = [n for n in only if n not in names]
+    if bad:
+        raise ParamError("only", f"unknown verification {bad[0]!r} (known: {', '.join(names)})")
+    opts["only"] = set(only) or None
+    opts["out"] = os.path.join(ROOT, opts["out"])
+    runs = opts["runs"] or os.path.join("runs", "report" + ("_quick" if opts["quick"] else ""))
+    opts["runs"] = os.path.join(ROOT, runs)
+    return opts
+
+
 def main(argv):
-    opts = dict(a.split("=", 1) for a in argv)
-    out = opts.get("out", os.path.join(ROOT, "report"))
-    quick = opts.get("quick", "0") == "1"
-    jobs = int(opts.get("jobs", 1))
-    only = set(opts["only"].split(",")) if opts.get("only") else None
-    tmp = opts.get("runs", os.path.join(ROOT, "runs", "report" + ("_quick" if quick else "")))
+    try:
+        opts = options(argv)
+    except ParamError as e:
+        params.fail(e)
+    out, quick, jobs, only, tmp = opts["out"], opts["quick"], opts["jobs"], opts["only"], opts["runs"]
     os.makedirs(out, exist_ok=True)
+    meta_path = os.path.join(out, "report_meta.json")
+    if opts["render"]:
+        return render(out, meta_path)
     os.makedirs(tmp, exist_ok=True)
     t0 = time.time()
 
@@ -673,9 +430,6 @@ def main(argv):
               f"err {e:<14} wall {float(r['wall_s']):.1f} s", file=sys.stderr, flush=True)
 
     results = []
-    meta_path = os.path.join(out, "report_meta.json")
-    if opts.get("render") == "1":
-        return render(out, meta_path)
     meta = {"quick": quick, "jobs": jobs, "notes": {}, "times_s": {}}
     if only and os.path.exists(meta_path):
         # a partial rerun (only=...) keeps the other verifications' results, notes and provenance
@@ -691,15 +445,16 @@ def main(argv):
         if only and ver.name not in only:
             continue
         tv = time.time()
-        fp0 = sources_fingerprint()
+        files = fingerprint_files([ver.scene])
+        fp0 = sources_fingerprint(files)
         rows, note = run_verification(ver, quick, tmp, jobs, log)
-        if rows and sources_fingerprint() != fp0:
+        if rows and sources_fingerprint(files) != fp0:
             note = (note + " " if note else "") + ("**Warning: engine or scene sources changed while this "
                                                    "verification ran; its rows may mix two versions of the code.**")
             print(f"[report] {ver.name}: sources changed during the sweep", file=sys.stderr, flush=True)
         if any(r["abs_error"] is not None for r in rows):
-            write_csv(os.path.join(out, f"report_{ver.name}.csv"), rows)
-            plot(os.path.join(out, f"report_{ver.name}.png"), ver, rows)
+            wp.write_csv(os.path.join(out, f"report_{ver.name}.csv"), rows)
+            wp.plot(os.path.join(out, f"report_{ver.name}.png"), ver, rows)
         else:
             print(f"[report] {ver.name}: {note}", file=sys.stderr, flush=True)
         results.append((ver, rows, note))
@@ -714,8 +469,8 @@ def main(argv):
     if only:
         render(out, meta_path)
     else:
-        write_markdown(os.path.join(out, "report.md"), results, time.time() - t0, quick, jobs, rev=meta["rev"],
-                       measured=meta["measured"])
+        wp.write_markdown(os.path.join(out, "report.md"), results, time.time() - t0, quick, jobs, rev=meta["rev"],
+                          measured=meta["measured"])
     print(f"[report] wrote {os.path.join(out, 'report.md')} in {time.time() - t0:.0f} s", file=sys.stderr)
     failed = [v.name for v, rows, _ in results if not v.optional and not any(r["abs_error"] is not None for r in rows)]
     return 1 if failed else 0
