@@ -8,6 +8,7 @@ stress-free lattice they fall freely (g t) until the floor's compression wave
 reaches them; free faces are unbalanced and move outwards.
 """
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -68,6 +69,43 @@ def test_weibull_block_runs_and_is_seeded(scene_runner):
     b = scene_runner("block", "strength_weibull=3", "t_end=0.05", "eps_c=1e-5", "local_damping=0", sub="b")
     assert a.rc == 0 and b.rc == 0, a.stderr[-2000:]
     assert a.read("timeseries.csv") == b.read("timeseries.csv")
+
+
+@pytest.mark.parametrize("m", [3.0, 8.0])
+def test_weibull_strengths_are_in_yade(scene_runner, m):
+    """The bonds' strengths as YADE holds them (read from the run's checkpoint by
+    tests/bond_strengths.py, about 5300 bonds of a 40 m block after 5 steps) follow the
+    Weibull law of modulus m with the mean breaking force kn eps_c a: coefficient of
+    variation sqrt(Gamma(1+2/m)/Gamma(1+1/m)^2 - 1) (0.363 at m = 3, 0.148 at m = 8; the
+    sampling error at N = 5300 is 1-1.4 % of it), the shape by a Kolmogorov-Smirnov test
+    against F(x) = 1 - exp(-(x/lambda)^m), lambda = mean/Gamma(1+1/m), and every bond's
+    shear strength at shear_strength_ratio times its normal one.  Measured: CV 0.3634 at
+    m = 3 (analytic 0.3634), 0.1484 at m = 8 (0.1484); mean 1.0005 and 1.0002 kn eps_c a;
+    KS p-values 0.997."""
+    import json
+    import subprocess
+
+    from scipy import stats
+
+    from conftest import PY, ROOT
+    eps_c, ratio = 3e-4, 0.35
+    r = scene_runner("block", "Lx=40", "Lz=40", f"strength_weibull={m}", f"eps_c={eps_c}",
+                     f"shear_strength_ratio={ratio}", "t_end=1e-3")
+    assert r.rc == 0, r.stderr[-2000:]
+    p = subprocess.run([PY, os.path.join(ROOT, "tests", "bond_strengths.py"), r.out], capture_output=True,
+                       text=True, timeout=300, cwd=ROOT, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert p.returncode == 0, p.stderr[-2000:]
+    d = json.loads(p.stdout.strip().splitlines()[-1])
+    fn, fs, kn = np.array(d["normal"]), np.array(d["shear"]), np.array(d["kn"])
+    n = len(fn)
+    assert n > 5000 and n == r.manifest["info"]["bonds_initial"]          # none broke yet
+    cv = math.sqrt(math.gamma(1 + 2 / m) / math.gamma(1 + 1 / m) ** 2 - 1)
+    f_mean = kn * eps_c * 1.0                                               # a = 1 m
+    assert fn.mean() == pytest.approx(f_mean.mean(), rel=5 * cv / math.sqrt(n))
+    assert fn.std() / fn.mean() == pytest.approx(cv, rel=0.05)
+    lam = fn.mean() / math.gamma(1 + 1 / m)
+    assert stats.kstest(fn, lambda x: 1 - np.exp(-(x / lam) ** m)).pvalue > 1e-3
+    np.testing.assert_allclose(fs / fn, ratio, rtol=1e-12)
 
 
 def test_prestress_refuses_tilt(scene_runner):

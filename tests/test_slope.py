@@ -1,4 +1,6 @@
 """Slope and surge (issue 5): bed friction patches, overburden, run classifier, bad input."""
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -48,28 +50,46 @@ def test_fully_anchored_block_does_not_slide(scene_runner):
 
 def test_overburden_total_force(scene_runner):
     """On a flat frictionless bed without damping the centre of mass accelerates at
-    F/M, F the overburden total rho g H^2/2 W (a measured, not a summed, force)."""
+    F/M, F the overburden total rho g H^2/2 W (a measured, not a summed, force), and the
+    energy the block gains is the work of that force on the edge (no dissipation: measured
+    6.465e4 J, between the 6.443e4 and 6.489e4 J of the edge's least and largest push)."""
     r = scene_runner("slope", *SMALL[:4], "overburden=1", "tilt=0", "anchor_top=0", "local_damping=0",
                      "record_every=0.01", "snapshots=[0]", "t_end=0.3")
     assert r.rc == 0, r.stderr
     s, m = r.summary, r.manifest
     H, W = s["overburden"]["height_m"], s["overburden"]["width_m"]
     F = 0.5 * 917.0 * G * H ** 2 * W
-    assert s["overburden"]["total_analytic_N"] == pytest.approx(F, rel=1e-12)
-    assert s["overburden"]["total_in_yade_N"] == pytest.approx(F, rel=1e-9)
-    a, _ = com_acceleration(r.out)
+    a, ts = com_acceleration(r.out)
+    assert ts["bonds"].iloc[-1] == ts["bonds"].iloc[0]          # nothing broke: nothing dissipated
+    gain, w_lo, w_hi = energy_gain_and_edge_work(r.out, tilt=0.0)
+    assert w_lo * (1 - 1e-3) < gain < w_hi * (1 + 1e-3), (gain, w_lo, w_hi)
     M = m["info"]["total_mass_kg"]
     assert a * M == pytest.approx(F, rel=0.01)
 
 
-def test_overburden_forces_integrate_exactly():
+@pytest.mark.parametrize("dim", [2, 3])
+def test_overburden_acts_at_a_third_of_the_height(dim):
+    """Hydrostatic pressure rho g cos(theta) depth on the edge: its resultant acts at H/3 above
+    the base (first moment of the triangle, int_0^H (H - z) z dz / int_0^H (H - z) dz), which
+    the lumped row forces at the edge particles' heights approach at second order in a/H
+    (measured: 0.19 (a/H)^2).  A uniform pressure would put it at H/2."""
     from engines.model import lattice
-    pk = lattice.build_packing((200.0, 1.0, 50.0), 2.5, 2)
-    ids, fx = bed.overburden_forces(pk.pos, pk.a, 0.0, pk.size[2], pk.size[1], 917.0, G * np.cos(TILT))
-    assert len(ids) == len(np.unique(np.round(pk.pos[:, 2], 6)))
-    assert np.all(pk.pos[ids, 0] < pk.a * 1.01)
-    assert fx.sum() == pytest.approx(0.5 * 917.0 * G * np.cos(TILT) * pk.size[2] ** 2 * pk.size[1], rel=1e-12)
-    assert np.all(np.diff(fx[np.argsort(pk.pos[ids, 2])])[1:-1] < 0)    # deeper rows push harder
+    errs = []
+    for a in (5.0, 2.5, 1.25) if dim == 2 else (5.0, 2.5):
+        pk = lattice.build_packing((200.0, 10.0, 50.0), a, dim)
+        zb = float(pk.pos[:, 2].min() - 0.5 * a)
+        H = pk.size[2]
+        ids, fx = bed.overburden_forces(pk.pos, a, zb, zb + H, pk.size[1], 917.0, G * np.cos(TILT))
+        assert len(ids) == len(np.unique(np.round(pk.pos[:, 1:] / (0.05 * a)), axis=0))   # one per edge line
+        xrow = np.array([pk.pos[np.all(np.isclose(pk.pos[:, 1:], pk.pos[i, 1:]), axis=1), 0].min() for i in ids])
+        assert np.array_equal(pk.pos[ids, 0], xrow)                                      # the upslope end
+        assert np.all(np.diff(fx[np.argsort(pk.pos[ids, 2], kind="stable")]) <= 1e-9 * fx.max())  # deeper push harder
+        z_cp = float((fx * (pk.pos[ids, 2] - zb)).sum() / fx.sum())
+        err = z_cp / H - 1.0 / 3.0
+        assert abs(err) < 0.25 * (a / H) ** 2, (dim, a, z_cp / H)
+        errs.append(err)
+    for e1, e2 in zip(errs, errs[1:]):
+        assert 3.0 < e1 / e2 < 5.0        # halving a quarters the error: second order
 
 
 def test_anchor_intervals():
@@ -125,6 +145,28 @@ def test_elastic_mask():
     assert slope_classify.elastic_mask(4, b0, b0[[0, 2]]).tolist() == [True, False, False, True]
 
 
+def energy_gain_and_edge_work(out, tilt=TILT, rho=917.0):
+    """(Etot(t_end) - Etot(0), lower and upper bounds on the work of the overburden) of a run
+    with overburden=1: the hydrostatic total rho g cos(tilt) H^2/2 W times the smallest and
+    the largest downslope displacement of an upslope edge particle (the least-x particle of
+    each row, found here from the t = 0 snapshot; the forces are constant and all push
+    along +x).  Without creep, the only other external force on a frictionless bed is
+    gravity (in Epot); local damping and bond failure only dissipate."""
+    with open(out + "/summary.json") as f:
+        s = json.load(f)
+    ts = pd.read_csv(out + "/timeseries.csv")
+    idx = pd.read_csv(out + "/snapshots/snapshots.csv")
+    p0 = pd.read_csv(out + "/snapshots/" + idx["particles"].iloc[0])
+    p1 = pd.read_csv(out + "/snapshots/" + idx["particles"].iloc[-1])
+    assert idx["t"].iloc[-1] == pytest.approx(ts["t"].iloc[-1])
+    row = np.round(p0["z"] / 0.01).astype(int)
+    edge = p0.groupby(row)["x"].idxmin().to_numpy()
+    H, W = s["overburden"]["height_m"], s["overburden"]["width_m"]
+    F = 0.5 * rho * G * np.cos(tilt) * H ** 2 * W
+    dx = (p1["x"] - p0["x"])[edge]
+    return ts["Etot"].iloc[-1] - ts["Etot"].iloc[0], F * float(dx.min()), F * float(dx.max())
+
+
 def test_slope_restart_equals_uninterrupted(scene_runner):
     """The bed survives O.save/O.load; the overburden's permanent forces do not and are re-applied.
     With several bed boxes a restarted run sums contact forces in another order after O.load:
@@ -135,11 +177,25 @@ def test_slope_restart_equals_uninterrupted(scene_runner):
     half = scene_runner("slope", *words, "t_end=0.2", sub="split")
     rest = scene_runner("slope", *words, "t_end=0.4", "restart=1", sub="split")
     assert full.rc == 0 and half.rc == 0 and rest.rc == 0, rest.stderr
+    # it resumed from the half run's checkpoint (engines/run/outputs.py warns when it starts over
+    # instead, and a run from t = 0 would pass the comparisons below too)
+    assert "starting from t=0" not in rest.stderr
     a, b = pd.read_csv(full.out + "/timeseries.csv"), pd.read_csv(rest.out + "/timeseries.csv")
     assert a.shape == b.shape and (a["bonds"] == b["bonds"]).all()
     np.testing.assert_allclose(b.to_numpy(), a.to_numpy(), rtol=1e-9, atol=1e-9)
     one = ["anchor_top=0"] + [w for w in words if not w.startswith("anchor_top")]
     f1 = scene_runner("slope", *one, "t_end=0.4", sub="full1")
-    scene_runner("slope", *one, "t_end=0.2", sub="split1")
+    h1 = scene_runner("slope", *one, "t_end=0.2", sub="split1")
+    # the half run, on a frictionless bed, before the restart overwrites its outputs: energy
+    # balance (measured: gain 5.20e4 J of at most 6.08e4 J edge work, local damping D = 0.1
+    # dissipating the rest), and the block slides downslope (gravity and the push both act so)
+    assert h1.rc == 0, h1.stderr
+    with open(h1.out + "/checkpoint.json") as f:
+        assert json.load(f)["t"] == pytest.approx(0.2, abs=0.01)      # what the restart resumes from
+    gain, _, work = energy_gain_and_edge_work(h1.out)
+    assert gain <= work, (gain, work)
+    ts = pd.read_csv(h1.out + "/timeseries.csv")
+    assert ts["x_com"].iloc[-1] > ts["x_com"].iloc[0] and (ts["vx_com"].iloc[1:] > 0).all()
     r1 = scene_runner("slope", *one, "t_end=0.4", "restart=1", sub="split1")
-    assert r1.rc == 0 and r1.read("timeseries.csv") == f1.read("timeseries.csv")
+    assert r1.rc == 0 and "starting from t=0" not in r1.stderr, r1.stderr
+    assert r1.read("timeseries.csv") == f1.read("timeseries.csv")

@@ -1,5 +1,8 @@
-"""The linearised lattice mechanics (no YADE): analytic cases and calibration."""
+"""The linearised lattice mechanics (no YADE): analytic cases and calibration; and the micro
+parameters in YADE, measured on two particles (tests/collision_pair.py): collision restitution
+against the spring-dashpot one for C', bond fracture at eps_c."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -52,21 +55,79 @@ def test_3d_calibration_file_is_current():
     assert C8 == pytest.approx(C, rel=0.01)
 
 
-def test_micro_params_map_fracture_and_density():
-    mp = material.micro_params(1e9, 917.0, 1.0, 3e-4, 2, 1 / 13, 2.0, 1.0)
-    # YADE: kn = young * R and adhesion = normalCohesion * R^2
-    assert mp.young * mp.radius == pytest.approx(mp.kn)
-    assert mp.normal_cohesion * mp.radius ** 2 == pytest.approx(mp.kn * 3e-4 * 1.0)
-    # mass is that of the ice each particle stands for (cell a^3 sqrt(3)/2)
-    assert mp.mass == pytest.approx(917.0 * math.sqrt(3) / 2)
-    assert mp.density * 4 / 3 * math.pi * mp.radius ** 3 == pytest.approx(mp.mass)
+# ---------------------------------------------------------------- two particles in YADE
+# tests/collision_pair.py builds two spheres with the block's material (material.micro_params)
+# and its local damping (material.local_damping_from_contact_damping), E = 1e9 Pa, rho = 917.
+# Measured on YADE 2023.02a at dt = 0.02 sqrt(m/kn): restitution within 4.3e-5 (relative) of
+# the spring-dashpot value for C' = 3e4, 1e5, 3e5 N s/m (a = 1 m) and 1e5 (a = 2.5 m);
+# +0.45 % at the scenes' dt (0.24 sqrt(m/kn)), -0.4 % to +1.4 % for 0.2-0.3 sqrt(m/kn) (the
+# contact's few steps); bonds break within one step (1e-4 eps_c) of the stretch eps_c a.
+COLLISIONS = [(3e4, 1.0), (1e5, 1.0), (3e5, 1.0), (1e5, 2.5)]
+PULLS = [(1.0, 3e-4), (2.5, 1e-4)]
+SCENE_DT = 0.24         # the scenes' dt / sqrt(m/kn) (calving, a = 1 m: dt 2.49e-4 s, sqrt(m/kn) 1.02e-3 s)
 
 
-def test_local_damping_restitution():
-    """Cundall damping D gives restitution sqrt((1-D)/(1+D)); the mapping inverts the dashpot's."""
-    kn, m, c = 8e8, 800.0, 1e5
-    D = material.local_damping_from_contact_damping(c, kn, m)
-    zeta = c / (2 * math.sqrt(kn * m / 2))
-    e = math.exp(-math.pi * zeta / math.sqrt(1 - zeta ** 2))
-    assert math.sqrt((1 - D) / (1 + D)) == pytest.approx(e)
-    assert material.local_damping_from_contact_damping(0.0, kn, m) == 0.0
+@pytest.fixture(scope="module")
+def pair():
+    import json
+    import subprocess
+    from conftest import PY, ROOT
+    cases = ([{"mode": "collide", "C": c, "a": a} for c, a in COLLISIONS]
+             + [{"mode": "collide", "C": 1e5, "a": 1.0, "dt_frac": SCENE_DT}]
+             + [{"mode": "pull", "a": a, "eps_c": e} for a, e in PULLS])
+    p = subprocess.run([PY, os.path.join(ROOT, "tests", "collision_pair.py"), json.dumps(cases)],
+                       capture_output=True, text=True, timeout=300, cwd=ROOT,
+                       env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert p.returncode == 0, p.stderr[-3000:]
+    res = json.loads(p.stdout.strip().splitlines()[-1])
+    return {"collide": res[:len(COLLISIONS)], "scene_dt": res[len(COLLISIONS)], "pull": res[len(COLLISIONS) + 1:]}
+
+
+def spring_dashpot_restitution(c, k, m_eff):
+    """Linear spring-dashpot collision (textbook): e = exp(-pi zeta / sqrt(1 - zeta^2)),
+    zeta = c / (2 sqrt(k m_eff)), contact ending when the overlap returns to zero."""
+    zeta = c / (2.0 * math.sqrt(k * m_eff))
+    return math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta * zeta))
+
+
+def test_collision_restitution_is_the_dashpots(pair):
+    """Two unbonded particles colliding head-on in YADE, damped only by the local damping the
+    map derives from C', rebound with the restitution of a dashpot C' on a contact of
+    stiffness kn between the two masses (reduced mass m/2); momentum is conserved."""
+    for (c, a), r in zip(COLLISIONS, pair["collide"]):
+        assert r["touched"] and not r["bonded"] and r["local_damping"] > 0
+        # YADE's contact stiffness between two unbonded spheres and the body mass
+        assert r["kn_yade"] == pytest.approx(r["kn_map"], rel=1e-12)
+        assert r["mass"] == pytest.approx(917.0 * math.sqrt(3) / 2 * a ** 3, rel=1e-12)  # the ice of one cell
+        e = spring_dashpot_restitution(c, r["kn_yade"], r["mass"] / 2)
+        assert r["restitution"] == pytest.approx(e, rel=5e-4), (c, a, r["restitution"], e)
+        assert abs(r["momentum_out"]) < 1e-9 * r["mass"]
+    # the map does something: restitution falls with C' (0.92, 0.76, 0.43 at a = 1 m)
+    es = [r["restitution"] for r in pair["collide"][:3]]
+    assert es[0] > es[1] + 0.1 > es[2] + 0.2
+
+
+def test_collision_restitution_at_the_scenes_time_step(pair):
+    """At the time step a scene uses, a collision lasts about 9 steps and the measured
+    restitution is 0.45 % above the dashpot's (C' = 1e5, a = 1 m); the map holds to that
+    integration error (2 %: the spread measured for dt 0.2-0.3 sqrt(m/kn))."""
+    r = pair["scene_dt"]
+    e = spring_dashpot_restitution(r["C"], r["kn_yade"], r["mass"] / 2)
+    assert r["restitution"] == pytest.approx(e, rel=0.02), (r["restitution"], e)
+
+
+def test_bonded_pair_breaks_at_eps_c(pair):
+    """A bonded pair pulled quasi-statically apart in YADE breaks when its stretch reaches
+    eps_c a, at the force kn eps_c a, kn the force-stretch slope measured on the pair."""
+    for (a, eps_c), r in zip(PULLS, pair["pull"]):
+        assert r["broke"]
+        # break between the last intact step and the first broken one (1e-4 eps_c a apart)
+        assert r["stretch_at_break"] / a < eps_c * (1 + 1e-9)
+        assert r["stretch_first_broken"] / a > eps_c * (1 - 1e-9)
+        assert r["stretch_first_broken"] - r["stretch_at_break"] < 1.5e-4 * eps_c * a
+        assert r["kn_measured"] == pytest.approx(r["kn_map"], rel=1e-9)
+        assert r["force_at_break"] == pytest.approx(r["kn_measured"] * eps_c * a, rel=2e-4)
+
+
+def test_no_contact_damping_means_no_local_damping():
+    assert material.local_damping_from_contact_damping(0.0, 8e8, 800.0) == 0.0
