@@ -1,7 +1,7 @@
 """Two bonded spheres whose bond has crept to a rest overlap, pulled apart until it breaks.
 
 Run by tests/test_creep_fracture.py as ``/usr/bin/python3 tests/crept_pair.py MODE`` (MODE
-``law``: YADE's fragile bond; ``pass``: engines/creep.py's ductile bonds broken at the creep
+``law``: YADE's fragile bond; ``pass``: engines/yade/creep.py's ductile bonds broken at the creep
 pass).  Sphere 1 is fixed, sphere 2 moves along x only, starting at v0 away from sphere 1
 with the bond resting at an overlap of 0.2 R (a bond crept in compression).  Prints JSON: the
 kinetic energy at the start and once the spheres are apart, and whether the bond broke.
@@ -50,11 +50,9 @@ K = 5
 eng = None
 if mode == "pass":
     creep.make_ductile(O, 2)
-    eng = object.__new__(creep.Creep)      # the pass alone: no melting, no refreezing
-    eng.O, eng.n, eng.a = O, 2, 2 * R
-    eng.kn, eng.ks, eng.kr, eng.ktw = kn, i.phys.ks, i.phys.kr, i.phys.ktw
-    eng.melt, eng.refreeze_rate, eng.fracture, eng._unp = False, 0.0, "pass", {}
-    eng.t_last, eng.fractured, eng.passes, eng.wall, eng.loose = 0.0, 0, 0, 0.0, 0
+    # the pass alone: no melting (A is then unused), no refreezing
+    eng = creep.Creep(O, n=2, a=2 * R, dim=3, rest_ref=2 * R, stiffness=(kn, i.phys.ks, i.phys.kr, i.phys.ktw),
+                      E=E, V=1.0, A=1e-20, K=K, refreeze_rate=0.0, melt=False, fracture="pass")
 # strength displacement adh/kn; v0 chosen so the kinetic energy is 4x the bond's elastic energy at strength
 adh = i.phys.normalAdhesion
 v0 = 2.0 * adh / math.sqrt(kn * m)

@@ -61,11 +61,10 @@ def bonds():
 
 
 before = bonds()
-eng = object.__new__(creep.Creep)        # the flip pass alone: no melting, no refreezing
-eng.O, eng.n, eng.a, eng.dim = O, 4, 2 * R, 2
-eng._tri_key, eng._tri, eng._tmpl, eng._unp, eng._tri_ref = None, None, None, {}, {}
-eng.rest_ref = 2 * R
-eng.flip_angle, eng.flipped = 0.1, 0
+ac = O.interactions[ids["A"], ids["C"]].phys
+# the flip pass alone (called directly): no melting (A is then unused), no refreezing
+eng = creep.Creep(O, n=4, a=2 * R, dim=2, rest_ref=2 * R, stiffness=(ac.kn, ac.ks, ac.kr, ac.ktw), E=E, V=1.0,
+                  A=1e-20, K=1, refreeze_rate=0.0, melt=False, flip=0.1)
 live = [i for i in O.interactions if i.isReal and not i.phys.cohesionBroken]
 eng.flip(live)
 ek, fn = 0.0, None

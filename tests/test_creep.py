@@ -126,3 +126,61 @@ def test_spreading_scene_maps_physical_time(scene_runner):
     # it spreads: the base widens and the block gets lower
     assert stats[-1]["base_width_m"] > stats[0]["base_width_m"]
     assert stats[-1]["height_m"] < stats[0]["height_m"]
+
+
+# ------------------------------------------------------------------ the maths (engines/model/creep.py)
+def test_melt_probability_from_the_papers_rate():
+    """lambda = 2 A E^2 U / V with U the bond's elastic energy (paper Sect. 2).  A bond of normal
+    force 1e4 N and shear force 2e3 N (kn = 1e8 N/m, ks = 4e7 N/m): U = 0.5 J + 0.05 J by hand;
+    A = 2e-20 Pa^-3 s^-1, E = 1e9 Pa, V = 2 m^3 give lambda = 0.011 / s, so over 3 s it melts
+    with probability 1 - exp(-0.033)."""
+    from engines.model import creep
+    U = creep.bond_energy([1e4 ** 2], [2e3 ** 2], [0.0], [0.0], 1e8, 4e7, 1.0, 1.0)
+    assert U == pytest.approx([0.55], rel=1e-14)
+    coef = creep.creep_coefficient(2e-20, 1e9, 2.0)
+    assert coef == pytest.approx(0.02, rel=1e-14)
+    lam = creep.melt_rates(U, coef)
+    assert lam == pytest.approx([0.011], rel=1e-14)
+    assert creep.melt_probability(lam, 3.0) == pytest.approx([1.0 - math.exp(-0.033)], rel=1e-14)
+    # the rate is quadratic in the force (U ~ F^2): Glen's n = 3 once the force follows the stress
+    assert creep.melt_rates(creep.bond_energy([2e4 ** 2], [0.0], [0.0], [0.0], 1e8, 4e7, 1.0, 1.0), coef) == \
+        pytest.approx([4 * 0.01], rel=1e-14)
+    # bending and twist count with their own stiffnesses; a spring of zero stiffness counts nothing
+    assert creep.bond_energy([0.0], [9.0], [4.0], [1.0], 1.0, 0.0, 2.0, 0.5) == pytest.approx([2.0], rel=1e-14)
+    assert creep.refreeze_probability(5.0, 0.1) == pytest.approx(1.0 - math.exp(-0.5), rel=1e-14)
+
+
+def test_melt_draws_follow_the_probability():
+    """10^5 bonds at p = 1 - exp(-0.1): the melted fraction within 4 sigma of p."""
+    from engines.model import creep
+    p = creep.melt_probability(np.full(100000, 0.05), 2.0)
+    frac = (np.random.default_rng(7).random(len(p)) < p).mean()
+    q = 1.0 - math.exp(-0.1)
+    assert abs(frac - q) < 4 * math.sqrt(q * (1 - q) / len(p))
+
+
+def test_relax_hand_computed_triangle():
+    """Triangle 0-1-2 (a = 1), bond 01 stretched by 0.03, the others at rest, 01 melts.  Mean
+    stretches: 0.015 at particles 0 and 1, 0 at 2, so Delta_01 = 0.03 - 0.015 = 0.015.  The
+    trace 2 x 0.015 / 2 = 0.015 at particles 0 and 1 is then removed, half from each end:
+    Delta = (0.0075, -0.00375, -0.00375), which sums to 0 (no volume change)."""
+    from engines.model import creep
+    ij = np.array([(0, 1), (1, 2), (0, 2)])
+    unp = np.array([0.03, 0.0, 0.0])                 # pen = 0: stretch (unp - pen)/a
+    pen = np.zeros(3)
+    new = creep.relax_rest_overlaps(ij, np.array([0]), unp, pen, 1.0, 3, 2)
+    assert np.allclose(new, [0.03 - 0.0075, 0.00375, 0.00375], rtol=0, atol=1e-15)
+    assert (unp - new).sum() == pytest.approx(0.0, abs=1e-15)
+    bare = creep.relax_rest_overlaps(ij, np.array([0]), unp, pen, 1.0, 3, 2, remove_trace=False)
+    assert np.allclose(bare, [0.015, 0.0, 0.0], rtol=0, atol=1e-15)
+    assert np.array_equal(creep.relax_rest_overlaps(ij, np.array([], int), unp, pen, 1.0, 3, 2), unp)
+
+
+def test_exchange_breaks_only_long_separated_melted_bonds():
+    """rest_ref = a = 1, break_stretch = 0.3: a melted bond resting at 1.35 whose spheres are apart
+    breaks; resting at 1.35 but touching, or at 1.2, it does not."""
+    from engines.model import creep
+    unp = np.array([-0.35, -0.35, -0.2, -0.35])
+    pen = np.array([-0.1, 0.0, -0.1, -0.1])
+    gone = creep.exchange_mask(np.array([0, 1, 2]), unp, pen, 1.0, 1.0, 0.3)
+    assert gone.tolist() == [True, False, False]     # bond 3 did not melt

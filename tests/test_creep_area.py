@@ -1,19 +1,22 @@
-"""relax_volume=area (engines/creep.py, Creep.keep_area): exact cases.
+"""The area maths of relax_volume=area (engines/model/creep.py): triangle areas, the bonded
+triangles of a bond graph, particles' rest-area ratios and keep_area's correction.
 
-Reference: Heron's formula.  A hexagonal patch of the triangular lattice whose
-bond rest lengths are all scaled by s has every triangle's rest area scaled by
-s^2, so the correction (r_i r_j)^(-1/4) with r = s^2 restores the lattice length
-a exactly; an area-preserving (det = 1) affine shear changes the lengths but no
-area, so nothing is corrected.
+References: hand-computed triangle areas (3-4-5 right triangle: 6; equilateral of side s:
+s^2 sqrt(3)/4); the triangles of a hexagonal patch and of a square with and without a diagonal
+counted by hand; a hexagonal patch whose rest lengths are all scaled by s has every triangle's
+area scaled by s^2, so the correction (r_i r_j)^(-1/4) with r = s^2 restores the lattice length
+a exactly and with it the patch's area 6 a^2 sqrt(3)/4; an area-preserving (det = 1) shear
+changes the lengths but no area, so nothing is corrected.
 """
 import math
 
 import numpy as np
 import pytest
 
-from engines.yade.creep import Creep
+from engines.model import creep
 
 A = 1.0
+A0 = math.sqrt(3.0) / 4.0          # area of the a = 1 lattice's triangle (hand)
 
 
 def patch():
@@ -23,21 +26,63 @@ def patch():
     return np.array(pos), np.array([tuple(sorted(b)) for b in bonds])
 
 
-def creep_stub(n):
-    c = object.__new__(Creep)
-    c.rest_ref, c.a, c.n = A, A, n      # touching lattice: rest reference 2R = a
-    c._tri_key, c._tri, c._tri_ref, c.flip_angle = None, None, {}, 0.0
-    return c
+def test_heron_hand_computed_areas():
+    assert creep.heron(3.0, 4.0, 5.0) == pytest.approx(6.0, rel=1e-15)
+    assert creep.heron(2.0, 2.0, 2.0) == pytest.approx(math.sqrt(3.0), rel=1e-15)
+    # arrays; a flat triangle and one violating the triangle inequality have no area
+    got = creep.heron(np.array([5.0, 1.0, 1.0]), np.array([5.0, 2.0, 1.0]), np.array([6.0, 3.0, 3.0]))
+    assert np.allclose(got, [12.0, 0.0, 0.0], rtol=1e-15, atol=0)
+    assert creep.lattice_triangle_area(2.0) == pytest.approx(math.sqrt(3.0), rel=1e-15)
+
+
+def test_bonded_triangles_counted_by_hand():
+    pos, ij = patch()
+    tri = creep.bonded_triangles(ij, len(pos))
+    hand = [(0, 1, 2), (0, 2, 3), (0, 3, 4), (0, 4, 5), (0, 5, 6), (0, 1, 6)]
+    assert sorted(tuple(sorted(t[3:])) for t in tri.tolist()) == sorted(hand)
+    for t in tri.tolist():                       # edges ab, bc, ca are the bonds between the vertices
+        a, b, c = t[3:]
+        for e, (p, q) in zip(t[:3], ((a, b), (b, c), (c, a))):
+            assert sorted(ij[e].tolist()) == sorted((p, q))
+    ring = np.array([(0, 1), (1, 2), (2, 3), (0, 3)])
+    assert creep.bonded_triangles(ring, 4).shape == (0, 6)          # a square without a diagonal
+    diag = np.vstack([ring, [(0, 2)]])
+    assert sorted(tuple(sorted(t[3:])) for t in creep.bonded_triangles(diag, 4).tolist()) == [(0, 1, 2), (0, 2, 3)]
+
+
+def test_area_ratios_of_a_right_triangle():
+    """Legs 1, hypotenuse sqrt(2): area 1/2, so its vertices' ratio is (1/2) / a0; particle 3
+    is in no triangle (ratio 1); with a reference area of 1/4 the ratio is 2."""
+    ij = np.array([(0, 1), (1, 2), (0, 2)])
+    L = np.array([1.0, 1.0, math.sqrt(2.0)])
+    tri = creep.bonded_triangles(ij, 4)
+    assert np.allclose(creep.area_ratios(tri, L, 4, A0), [0.5 / A0] * 3 + [1.0], rtol=1e-12)
+    assert np.allclose(creep.area_ratios(tri, L, 4, A0, ref=np.array([0.25])), [2.0, 2.0, 2.0, 1.0], rtol=1e-12)
+    # a flattened triangle: the ratio is bounded below
+    assert np.allclose(creep.area_ratios(tri, np.array([1.0, 1.0, 2.0]), 4, A0)[:3], creep.RATIO_MIN)
 
 
 @pytest.mark.parametrize("s", [0.9, 0.97, 1.05])
 def test_uniform_scaling_is_undone(s):
     pos, ij = patch()
-    c = creep_stub(len(pos))
-    assert len(c.triangles(ij)) == 6
+    tri = creep.bonded_triangles(ij, len(pos))
     unp = np.full(len(ij), A - s * A)            # rest lengths L0 = rest_ref - unp = s a
-    new = c.keep_area(ij, unp.copy(), np.arange(len(ij)))
-    assert np.allclose(A - new, A, rtol=1e-12)
+    new = creep.keep_area(ij, unp.copy(), np.arange(len(ij)), tri, A, len(pos), A0)
+    L = A - new
+    assert np.allclose(L, A, rtol=1e-12)
+    area = creep.heron(L[tri[:, 0]], L[tri[:, 1]], L[tri[:, 2]]).sum()
+    assert area == pytest.approx(6 * A0, rel=1e-12)      # the patch's area is back
+
+
+def test_only_melted_bonds_are_corrected():
+    pos, ij = patch()
+    tri = creep.bonded_triangles(ij, len(pos))
+    unp = np.full(len(ij), 0.1)                  # rest lengths 0.9 a
+    hit = np.array([0, 7])
+    new = creep.keep_area(ij, unp.copy(), hit, tri, A, len(pos), A0)
+    rest = np.setdiff1d(np.arange(len(ij)), hit)
+    assert np.allclose(new[rest], unp[rest], rtol=0, atol=1e-15)     # (round-off of 1 - 0.9: not exact)
+    assert (A - new[hit] > 0.9 + 1e-3).all()     # the melted ones lengthen towards a
 
 
 def test_area_preserving_shear_is_left_alone():
@@ -45,7 +90,7 @@ def test_area_preserving_shear_is_left_alone():
     F = np.array([[1.0, 0.1], [0.0, 1.0]])       # simple shear, det F = 1
     p = pos @ F.T
     L = np.linalg.norm(p[ij[:, 1]] - p[ij[:, 0]], axis=1)
-    c = creep_stub(len(pos))
     unp = A - L
-    new = c.keep_area(ij, unp.copy(), np.arange(len(ij)))
+    new = creep.keep_area(ij, unp.copy(), np.arange(len(ij)), creep.bonded_triangles(ij, len(pos)), A, len(pos), A0)
     assert np.allclose(new, unp, atol=1e-12)
+    assert not np.allclose(L, A, atol=1e-3)      # (the shear did change the lengths)

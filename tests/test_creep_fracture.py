@@ -1,4 +1,4 @@
-"""Fracture of crept bonds (engines/creep.py, creep_fracture).
+"""Fracture of crept bonds (engines/yade/creep.py creep_fracture; criteria: engines/model/creep.py).
 
 Reference: energy conservation.  Two spheres, the bond resting at an overlap of 0.2 R (crept in
 compression), one sphere pulled away with a kinetic energy of 4x the bond's elastic energy at
@@ -50,3 +50,25 @@ def test_crept_slope_keeps_its_bonds(scene_runner):
     assert ts["bonds"].iloc[-1] > 0.85 * ts["bonds"].iloc[0]
     assert ts["fractured"].iloc[-1] > 0           # the pass does break bonds
     assert r.manifest["status"] == "complete"
+
+
+# ------------------------------------------------------------------ the criteria (engines/model/creep.py)
+def test_fracture_criteria_by_hand():
+    """kn = 1e6 N/m, normalAdhesion 100 N, shearAdhesion 50 N, tan(phi) = 0.5, tol 1e-12 m.
+    Bond 0: F_n = -100 N (at its tensile strength) breaks; 1: F_n = -99 N holds; 2: F_n = +20 N,
+    shear strength 50 + 10 = 60 N, |F_s| = 60 N breaks; 3: same with |F_s| = 59 N holds;
+    4: F_n = -40 N, strength 50 - 20 = 30 N, |F_s| = 31 N breaks; 5: F_n = -150 N with
+    normalAdhesion 1e3 N: shear strength max(50 - 75, 0) = 0, breaks at F_s = 0; 6: rest overlap
+    lowered by 1e-9 m since the last pass (a tensile yield) breaks; 7: raised by 1e-9 m holds;
+    8: no previous value holds."""
+    import numpy as np
+    from engines.model import creep
+    kn = 1e6
+    pen = np.array([-1e-4, -0.99e-4, 2e-5, 2e-5, -4e-5, -1.5e-4, 0.0, 0.0, 0.0])
+    unp = np.zeros(9)
+    fs = np.array([0.0, 0.0, 60.0, 59.0, 31.0, 0.0, 0.0, 0.0, 0.0])
+    nadh = np.array([100.0] * 5 + [1e3] + [100.0] * 3)
+    prev = np.array([np.nan] * 6 + [1e-9, -1e-9, np.nan])
+    sadh = np.array([200.0, 200.0] + [50.0] * 7)
+    got = creep.fracture_mask(pen, unp, fs ** 2, nadh, sadh, np.full(9, 0.5), prev, kn, 1e-12)
+    assert got.tolist() == [True, False, True, False, True, True, True, False, False]
