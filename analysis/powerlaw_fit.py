@@ -31,6 +31,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import chi2
 
+from engines.model import paper
+
 _N_EXACT = 4096            # integers summed exactly, from s_min
 _CUT = 60.0                # tail truncated where beta * s > _CUT (+ margin for tau < 0)
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
@@ -39,11 +41,9 @@ _S_CAP = 2.0**62           # sample_eq2 clips draws here (int64 range)
 
 
 def theory_exponent(D) -> float:
-    """Crack-branching-merging exponent tau = (2D - 1) / D (1.5 for D=2, 5/3 for D=3)."""
-    D = float(D)
-    if D <= 0:
-        raise ValueError("dimension D must be > 0")
-    return (2.0 * D - 1.0) / D
+    """Crack-branching-merging exponent tau = (2D - 1) / D (1.5 for D=2, 5/3 for D=3): the paper's
+    value, engines/model/paper.py."""
+    return paper.tau_calving(D)
 
 
 def _gl_nodes(a: float, b: float):

@@ -33,14 +33,15 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
+from engines.model import paper  # noqa: E402
 from engines.run import params as P  # noqa: E402
 
 BEGIN, END = "<!-- status:begin -->", "<!-- status:end -->"
 # the paper's values (Åström et al. 2013) that a measured number is compared with
-PAPER_TAU_CALVING = 1.5       # crack branching-merging exponent of the calving fragment sizes (Fig. 3A)
-PAPER_TAU_SURGE = 2.3         # exponent of the surge debris (Fig. 3B)
-PAPER_SURGE_M_PER_DAY = 5.0   # order of the paper's surge speed (Fig. 5)
-PAPER_CALVING_S = (10, 20)    # duration of the paper's calving event (Fig. 2)
+PAPER_TAU_CALVING = paper.tau_calving(2)        # the paper's values: engines/model/paper.py
+PAPER_TAU_SURGE = paper.TAU_SURGE
+PAPER_SURGE_M_PER_DAY = paper.SURGE_M_PER_DAY
+PAPER_CALVING_S = tuple(int(x) for x in paper.CALVING_DURATION_S)
 GLEN_N = 3.0
 
 TABLE = {

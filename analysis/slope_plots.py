@@ -34,6 +34,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import fragments, powerlaw_fit, slope_classify  # noqa: E402
 from analysis.run_folder import split_argv, subruns  # noqa: E402
+from engines.model import paper  # noqa: E402
 from engines.run import params  # noqa: E402
 
 FIGURES = ("fig5", "fig6", "fig7", "fig3b")
@@ -208,7 +209,8 @@ def plot_spectrum(spec, path):
     for tau, st in ((fit.tau, "-"), (fit.tau - fit.tau_err, ":"), (fit.tau + fit.tau_err, ":")):
         ax.plot(ss, ss ** -tau / zeta(tau, 1), st, color="tab:red",
                 label=f"ML power law tau = {fit.tau:.2f} +- {fit.tau_err:.2f}" if st == "-" else None)
-    ax.plot(ss, ss ** -2.3 / zeta(2.3, 1), "--", color="0.5", label="paper: s^-2.3")
+    t = paper.TAU_SURGE
+    ax.plot(ss, ss ** -t / zeta(t, 1), "--", color="0.5", label=f"paper: s^-{t:g}")
     single = int(np.count_nonzero(s == 1))
     ax.text(0.03, 0.03, f"{single} of {len(s)} fragments are single particles", transform=ax.transAxes,
             fontsize=7)
@@ -286,7 +288,7 @@ def main(argv):
             plot_spectrum(spec, os.path.join(figdir, "fig3b_surge_fragments.png"))
             f = spec["fit"]
             out["fig3b"] = {"runs": spec["runs"], "fragments": int(len(spec["sizes"])), "tau": f.tau,
-                            "tau_err": f.tau_err, "paper_tau": 2.3}
+                            "tau_err": f.tau_err, "paper_tau": paper.TAU_SURGE}
     path = kw["out"] or os.path.join(sweep, "sweep.json")
     with open(path, "w") as fh:
         json.dump(out, fh, indent=1, default=float)

@@ -10,9 +10,10 @@ command line parses it with :func:`engines.run.params.parse`.  Library calls
 """
 import numpy as np
 
+from engines.model import paper
 from engines.run.params import Param, ParamError
 
-RHO_PAPER = 1000.0  # kg/m^3, the density stated in Astrom et al. (2013)
+RHO_PAPER = paper.RHO_ICE  # kg/m^3, the density stated in Astrom et al. (2013)
 RHO_ICE = 917.0  # kg/m^3
 
 TABLE = {p.name: p for p in (
