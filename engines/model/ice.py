@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from . import stiffness
+from .water import submerged_fraction
 
 RIGID_FLOOR_FACTOR = 1000.0    # floor young / ice micro young for "rigid" floors [-] (choice: ~2x bond stiffness)
 
@@ -75,8 +76,7 @@ def cryostatic_pressure(z, layers, rho, g, level=None, rho_w=0.0, radius=0.0):
     layers = np.sort(np.asarray(layers, dtype=float))
     h = float(np.diff(layers).mean()) if len(layers) > 1 else 2.0 * radius
     if level is not None:
-        hs = np.clip(level - (layers - radius), 0.0, 2.0 * radius)
-        f = hs * hs * (3.0 * radius - hs) / (4.0 * radius ** 3)
+        f = submerged_fraction(layers, level, radius)
     else:
         f = np.zeros_like(layers)
     net = g * h * (rho - rho_w * f)                  # per layer [Pa]

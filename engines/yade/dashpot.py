@@ -20,6 +20,8 @@ import time
 
 import numpy as np
 
+from ..model.dashpot import dashpot_forces
+
 
 class Dashpot:
     name = "dashpot"
@@ -54,12 +56,7 @@ class Dashpot:
         v = (x - self.x_prev) / O.dt
         self.x_prev = x
         if len(self.pairs):
-            i, j = self.pairs[:, 0], self.pairs[:, 1]
-            d = x[j] - x[i]
-            n = d / np.linalg.norm(d, axis=1)[:, None]
-            f = (self.c * ((v[j] - v[i]) * n).sum(1))[:, None] * n
-            m = len(x)
-            F = np.column_stack([np.bincount(i, f[:, a], m) - np.bincount(j, f[:, a], m) for a in range(3)])
+            F = dashpot_forces(x, v, self.pairs, self.c)
             add = O.forces.addF
             for k, fk in enumerate(F.tolist()):
                 add(k, fk)

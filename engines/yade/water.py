@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from ..model.constants import RHO_AIR
+from ..model.water import buoyancy_drag, submerged_fraction
 
 
 class Water:
@@ -46,17 +46,11 @@ class Water:
         self.passes, self.wall, self.sent = 0, 0.0, 0
 
     def submerged_fraction(self, z):
-        h = np.clip(self.level - (z - self.r), 0.0, 2.0 * self.r)
-        return h * h * (3.0 * self.r - h) / (4.0 * self.r ** 3)
+        return submerged_fraction(z, self.level, self.r)
 
     def forces(self, pos, vel):
-        f = self.submerged_fraction(pos[:, 2])
-        F = (self.rho_w * self.g * self.V * f)[:, None] * self.up[None, :]
-        if vel is not None:
-            speed = np.linalg.norm(vel, axis=1)
-            k = 0.5 * self.cd * self.area * (self.rho_w * f + (RHO_AIR * (1.0 - f) if self.air else 0.0))
-            F -= (k * speed)[:, None] * vel
-        return F, f
+        return buoyancy_drag(pos, vel, self.level, self.r, self.V, self.area, self.rho_w, self.g, self.up, self.cd,
+                             self.air)
 
     def step(self):
         t0 = time.perf_counter()
