@@ -38,13 +38,12 @@ import numpy as np
 from .outputs import (check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default,
                       project_files, write_json)
 from ..model.graph import components
+from .guard import Unstable, check_domain, check_energy, check_record, energy_bound
 from ..yade import env as yade_env
 
 EXIT_UNSTABLE = 3
 
 
-class Unstable(Exception):
-    """The run's state went bad (non-finite, out of the domain, energy above the bound)."""
 
 
 class Runner:
@@ -190,13 +189,9 @@ class Runner:
                "max_overlap": worst}
         for m in self.measures:
             row.update(m())
-        if not all(math.isfinite(v) for v in row.values()):
-            raise Unstable(f"non-finite value in the record at t={O.time:.6g} s")
-        if worst > 0.5:
-            raise Unstable(f"overlap of {worst:.2f} radii at t={O.time:.6g} s (bound 0.5)")
-        if ek > self.e_bound:        # also between the check_every checks: a short spike is caught here
-            raise Unstable(f"kinetic energy {ek:.3g} J exceeds the bound {self.e_bound:.3g} J at t={O.time:.6g} s "
-                           f"(record at step {O.iter}): the integration is unstable (dt={self.dt:.3g} s)")
+        check_record(row, worst, O.time)
+        # also between the check_every checks: a short spike is caught here
+        check_energy(ek, self.e_bound, O.time, f"record at step {O.iter}", self.dt)
         path = os.path.join(self.out, "timeseries.csv")
         if self._ts_cols is None:
             self._ts_cols = list(row)
@@ -349,34 +344,17 @@ class Runner:
         return self
 
     def energy_bound(self):
-        """Largest kinetic energy the run may reach before it is called unstable [J]:
-        ten times the energy present at start and the most the intact bonds can
-        store (released by fracture), plus twice what gravity can release over the
-        domain, plus what scene engines declare they can add."""
-        ek = float(self.utils.kineticEnergy())
-        el = float(self.law.elasticEnergy())
-        g = np.linalg.norm(np.asarray(self.newton.gravity))
-        extent = self.domain_extent
-        extra = sum(f() for f in self.energy_sources)
-        floor = 1e-9 * self.total_mass * (self.info.get("p_wave_speed", 1000.0)) ** 2
-        bonds = self.info.get("bond_energy_max_J", 0.0)
-        return 10.0 * (ek + el + bonds) + 2.0 * self.total_mass * g * extent + extra + floor
+        """The guard's kinetic-energy bound for this run [J] (engines/run/guard.py)."""
+        return energy_bound(float(self.utils.kineticEnergy()), float(self.law.elasticEnergy()),
+                            self.info.get("bond_energy_max_J", 0.0), self.total_mass,
+                            np.linalg.norm(np.asarray(self.newton.gravity)), self.domain_extent,
+                            sum(f() for f in self.energy_sources), self.info.get("p_wave_speed", 1000.0))
 
     def check(self, e_bound, domain):
         O = self.O
-        ek = float(self.utils.kineticEnergy())
-        if not math.isfinite(ek):
-            raise Unstable(f"non-finite kinetic energy at t={O.time:.6g} s (step {O.iter})")
-        if ek > e_bound:
-            raise Unstable(f"kinetic energy {ek:.3g} J exceeds the bound {e_bound:.3g} J at t={O.time:.6g} s "
-                           f"(step {O.iter}): the integration is unstable (dt={self.dt:.3g} s)")
+        check_energy(float(self.utils.kineticEnergy()), e_bound, O.time, f"step {O.iter}", self.dt)
         if domain is not None:
-            pos = self.positions()
-            if not np.isfinite(pos).all():
-                raise Unstable(f"non-finite positions at t={O.time:.6g} s")
-            lo, hi = domain
-            if (pos < lo).any() or (pos > hi).any():
-                raise Unstable(f"particles left the domain at t={O.time:.6g} s (step {O.iter})")
+            check_domain(self.positions(), domain, O.time, O.iter)
 
     def progress(self, start_wall, start_iter, t_end):
         O = self.O
