@@ -3,7 +3,7 @@
 PY      := /usr/bin/python3
 export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
-DEB     := yade python3-numpy python3-scipy python3-matplotlib python3-pandas python3-pytest python3-dolfin
+DEB     := yade python3-numpy python3-scipy python3-matplotlib python3-pandas python3-pytest python3-dolfin python3-distributed
 STAMP   := build/.setup-done
 # the project files a script uses (itself and every project module it imports, transitively)
 deps     = $(shell $(PY) -m engines.run.deps $(1))
@@ -35,7 +35,7 @@ $(STAMP): Makefile
 	  echo "installing:$$missing"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
 	fi
-	@$(PY) -c "import sys; sys.path.insert(0,'/usr/lib/x86_64-linux-gnu/yade-double/py'); import yade, numpy, scipy, matplotlib, pandas, pytest, dolfin" 2>/dev/null
+	@$(PY) -c "import sys; sys.path.insert(0,'/usr/lib/x86_64-linux-gnu/yade-double/py'); import yade, numpy, scipy, matplotlib, pandas, pytest, dolfin, distributed" 2>/dev/null
 	@mkdir -p build && touch $(STAMP)
 
 test: setup

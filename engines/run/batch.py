@@ -1,29 +1,56 @@
-"""Run every line of a yade-batch table through Debian's python3, a few at a time.
+"""Run every line of a yade-batch table through Debian's python3, a few at a time, on this
+machine or on a Dask cluster.
 
-    /usr/bin/python3 -m engines.run.batch TABLE SCENE [jobs=2] [lines=4,5] [key=value ...]
+    /usr/bin/python3 -m engines.run.batch TABLE SCENE [jobs=2] [lines=4,5] [backend=processes|dask]
+                                          [scheduler=tcp://HOST:PORT] [key=value ...]
 
-Each job gets ``YADE_BATCH=TABLE:LINE`` exactly as under ``yade-batch``, so the
-scene reads the same line the same way; ``key=value`` words replace that column
-for every line (or add it); ``{column}`` in a value is replaced by that line's
-column, e.g. ``out=runs/raw/{description}``.  Unlike ``yade-batch`` this starts no TCP/XML-RPC
-service.  Every line's parameters are parsed with the scene's own table before the
-first job starts: a bad value on any line stops the batch with one line naming the
-line and the parameter (exit 2).  Exits 1 if any job failed, after printing one line per job.
+Each line runs as ``/usr/bin/python3 SCENE k=v ...`` with the line's columns as words, so the
+scene parses them exactly as it parses a yade-batch line (yade-batch's ``!`` columns and the
+``description`` are not parameters); ``key=value`` words replace that column for every line (or
+add it); ``{column}`` in a value is replaced by that line's column, e.g.
+``out=runs/raw/{description}``.  Unlike ``yade-batch`` this starts no TCP/XML-RPC service.
+
+Every line's parameters are parsed with the scene's own table before the first job starts: a bad
+value on any line stops the batch with one line naming the line and the parameter (exit 2).
+
+Back ends:
+
+* ``processes`` (default): ``jobs`` subprocesses at a time on this machine;
+* ``dask``: each line is a task of a Dask ``distributed`` cluster: a local cluster of ``jobs``
+  single-threaded worker processes bound to 127.0.0.1, or the existing cluster at
+  ``scheduler=tcp://HOST:PORT`` (docs/running.md says how to start one).  Workers need the
+  checkout at the same path as here, and the out folders on a file system they share.
+
+Every line is reported when it ends (exit status, wall time, the run's last error line); a line
+whose worker died is reported as such, not retried.  At the end the failed lines are listed with
+the ``lines=`` word that reruns them alone.  Exits 1 if any line failed.
 """
 import importlib.util
 import os
 import shlex
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
 
-from .params import ParamError, parse
+from .params import Param, ParamError, fail, parse
+
+PY = "/usr/bin/python3"
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+KILL_ENV = "GLACIER_BATCH_KILL_WORKER_AT"   # fault injection for the tests: the line whose worker dies
+
+OPTIONS = {p.name: p for p in (
+    Param("jobs", int, 2, "-", "lines run at a time (local back ends: worker processes)", "choice", lo=1, hi=256),
+    Param("lines", list, [], "-", "table line numbers to run (all if empty)", "choice", lo=1, hi=1e9),
+    Param("backend", str, "processes", "-", "processes: subprocesses here; dask: tasks of a Dask cluster",
+          "choice", choices=("processes", "dask")),
+    Param("scheduler", str, "", "-", "dask: address of an existing scheduler (tcp://HOST:PORT); empty: a "
+          "local cluster on 127.0.0.1", "choice"),
+)}
 
 
 def table_lines(path):
-    """(line number, {column: raw value}) for every job line of a table."""
+    """(line number, {column: raw value}) for every job line of a table, and its header."""
     with open(path) as f:
         lines = f.read().splitlines()
     header, jobs = None, []
@@ -44,99 +71,170 @@ def scene_words(header, vals):
     return [f"{k}={vals[k]}" for k in header if not k.startswith("!") and k != "description" and k in vals]
 
 
-def check_lines(script, header, jobs):
-    """Parse every job line with the scene's table (and its own check) before any job starts."""
+def line_env(header, vals):
+    """The line's ``!NAME`` columns as environment variables (yade-batch's convention)."""
+    return {k[1:]: vals[k] for k in header if k.startswith("!") and k in vals}
+
+
+def check_lines(script, jobs):
+    """Parse every job's words with the scene's table (and its own check) before any job starts."""
     spec = importlib.util.spec_from_file_location("batch_scene", script)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    saved = os.environ.pop("YADE_BATCH", None)
+    for job in jobs:
+        try:
+            v, _ = parse(mod.TABLE, job["words"])
+            if getattr(mod, "check", None):
+                mod.check(v)
+        except ParamError as e:
+            e.line = job["line"]
+            raise
+
+
+def run_line(script, words, env, root, die=False):
+    """Run one table line to its end; returns {rc, wall_s, message, host}.  Runs in the caller's
+    process (processes back end) or in a Dask worker."""
+    import socket
+    host = socket.gethostname()
+    if die:                       # fault injection: this worker dies while it holds the line
+        os._exit(1)
+    if not os.path.isfile(script):
+        return {"rc": 127, "wall_s": 0.0, "host": host, "message": f"no {script} on {host}: workers need the "
+                                                                   f"checkout at {root}"}
+    e = dict(os.environ, OMP_NUM_THREADS="1", CI=os.environ.get("CI", "1"))
+    e.update(env)
+    t0 = time.time()
+    p = subprocess.run([PY, script, *words], env=e, cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                       text=True)
+    err = [ln for ln in p.stderr.strip().splitlines() if ln.strip()]
+    msg = err[-1] if (p.returncode and err) else ("ok" if not p.returncode else "")
+    return {"rc": p.returncode, "wall_s": time.time() - t0, "host": host, "message": msg}
+
+
+def report(job, res):
+    where = f" on {res['host']}" if res.get("remote") else ""
+    print(f"[batch] {job['name']} (line {job['line']}): exit {res['rc']} in {res['wall_s']:.0f} s{where}  "
+          f"{res['message']}", file=sys.stderr, flush=True)
+
+
+def run_processes(script, jobs, n):
+    """Every job as a subprocess here, n at a time; yields (job, result) as they end."""
+    with ThreadPoolExecutor(max_workers=n) as pool:
+        futures = {pool.submit(run_line, script, j["words"], j["env"], ROOT): j for j in jobs}
+        for f in as_completed(futures):
+            yield futures[f], f.result()
+
+
+def run_dask(script, jobs, n, scheduler, kill_line=None):
+    """Every job as a task of a Dask cluster (a local one of n workers unless ``scheduler``);
+    yields (job, result) as they end; a worker that dies fails its line, it is not retried."""
+    import logging
+
+    import dask
+    from distributed import Client, LocalCluster, as_completed as dask_completed
+    dask.config.set({"distributed.scheduler.allowed-failures": 0})
+    cluster = None
+    if scheduler:
+        client = Client(scheduler, timeout="30s")
+    else:
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, silence_logs=logging.ERROR)
+        client = Client(cluster)
     try:
-        for ln, vals in jobs:
+        futures = {}
+        for j in jobs:
+            f = client.submit(run_line, script, j["words"], j["env"], ROOT, j["line"] == kill_line,
+                              key=f"line-{j['line']}-{time.time_ns()}", pure=False)
+            futures[f] = j
+        for f in dask_completed(futures):
+            j = futures[f]
             try:
-                v, _ = parse(mod.TABLE, scene_words(header, vals))
-                if getattr(mod, "check", None):
-                    mod.check(v)
-            except ParamError as e:
-                e.line = ln
-                raise
+                res = f.result()
+                res["remote"] = bool(scheduler)
+            except Exception as e:        # KilledWorker, a lost connection: the line did not finish
+                res = {"rc": -1, "wall_s": 0.0, "message": f"worker lost ({type(e).__name__}: {e})"}
+            yield j, res
     finally:
-        if saved is not None:
-            os.environ["YADE_BATCH"] = saved
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def parse_args(argv):
+    """(table, script, options, overrides); raises ParamError."""
+    if len(argv) < 2 or "=" in argv[0] or "=" in argv[1]:
+        raise ParamError("TABLE SCENE", "usage: python3 -m engines.run.batch TABLE SCENE [jobs=2] [lines=4,5] "
+                                        "[backend=processes|dask] [scheduler=tcp://HOST:PORT] [key=value ...]")
+    table, script = argv[0], argv[1]
+    for name, path in (("TABLE", table), ("SCENE", script)):
+        if not os.path.isfile(path):
+            raise ParamError(name, f"no such file: {path}")
+    mine = [w for w in argv[2:] if w.partition("=")[0] in OPTIONS]
+    opts, given = parse(OPTIONS, mine)
+    if any(x != int(x) for x in opts["lines"]):
+        raise ParamError("lines", "line numbers are integers")
+    if opts["scheduler"] and opts["backend"] != "dask":
+        raise ParamError("scheduler", "needs backend=dask")
+    over = {}
+    for w in argv[2:]:
+        k, eq, v = w.partition("=")
+        if k in OPTIONS:
+            continue
+        if not eq:
+            raise ParamError(w, "arguments after TABLE SCENE are key=value")
+        over[k] = v
+    return table, os.path.abspath(script), opts, over
+
+
+def make_jobs(table, opts, over):
+    header, lines = table_lines(table)
+    only = {int(x) for x in opts["lines"]}
+    missing = only - {ln for ln, _ in lines}
+    if missing:
+        raise ParamError("lines", f"no job on line(s) {', '.join(map(str, sorted(missing)))} of {table}")
+    cols = header + [k for k in over if k not in header]
+    jobs = []
+    for ln, vals in lines:
+        if only and ln not in only:
+            continue
+        try:
+            vals = {**vals, **{k: v.format(**vals) for k, v in over.items()}}
+        except (KeyError, IndexError, ValueError) as e:
+            raise ParamError(next(iter(over)), f"cannot fill in {e} from line {ln}") from None
+        jobs.append({"line": ln, "name": vals.get("description", vals.get("out", str(ln))),
+                     "words": scene_words(cols, vals), "env": line_env(cols, vals)})
+    return jobs
 
 
 def main(argv):
-    if len(argv) < 2:
-        raise SystemExit(__doc__)
-    table, script = argv[0], argv[1]
-    jobs_n, only, over = 2, None, {}
-    for w in argv[2:]:
-        k, _, v = w.partition("=")
-        try:
-            if k == "jobs":
-                jobs_n = int(v)
-                if not 1 <= jobs_n <= 256:
-                    raise ValueError
-            elif k == "lines":
-                only = {int(x) for x in v.split(",")}
-            else:
-                over[k] = v
-        except ValueError:
-            print(f"error: parameter '{k}': {v!r} is not valid (jobs: an integer 1-256; lines: n,m,...)",
+    over = {}
+    try:
+        table, script, opts, over = parse_args(argv)
+        jobs = make_jobs(table, opts, over)
+        check_lines(script, jobs)
+    except ParamError as e:
+        line = getattr(e, "line", None)
+        if line is not None:
+            print(f"error: line {line} of {argv[0]}" + (" (with the overrides)" if over else "") + f": {e}",
                   file=sys.stderr)
             return 2
-    if not os.path.isfile(table) or not os.path.isfile(script):
-        print(f"error: no such file: {table if not os.path.isfile(table) else script}", file=sys.stderr)
-        return 2
-    header, jobs = table_lines(table)
-    if only:
-        jobs = [j for j in jobs if j[0] in only]
-    tmpdir = None
-    if over:
-        # write a table with the overrides so the scene still reads one line of a table
-        tmpdir = tempfile.mkdtemp(prefix="batch-")
-        cols = header + [k for k in over if k not in header]
-        path = os.path.join(tmpdir, os.path.basename(table))
-        with open(path, "w") as f:
-            f.write(" ".join(cols) + "\n")
-            newjobs = []
-            for i, (ln, vals) in enumerate(jobs):
-                vals = {**vals, **{k: v.format(**vals) for k, v in over.items()}}
-                f.write(" ".join(shlex.quote(vals[c]) for c in cols) + "\n")
-                newjobs.append((i + 2, vals))
-        table, jobs = path, newjobs
-        header = cols
-    try:
-        check_lines(script, header, jobs)
-    except ParamError as e:
-        where = f"line {e.line} of the table" + (" (with the overrides)" if over else "")
-        print(f"error: {where}: {e}", file=sys.stderr)
-        if tmpdir:
-            shutil.rmtree(tmpdir, ignore_errors=True)
-        return 2
-    env = dict(os.environ, OMP_NUM_THREADS="1", CI=os.environ.get("CI", "1"))
-    pending = list(jobs)
-    running, failed = [], []
+        fail(e)
     t0 = time.time()
-    while pending or running:
-        while pending and len(running) < jobs_n:
-            ln, vals = pending.pop(0)
-            e = dict(env, YADE_BATCH=f"{table}:{ln}")
-            p = subprocess.Popen(["/usr/bin/python3", script], env=e, stdout=subprocess.DEVNULL,
-                                 stderr=subprocess.PIPE, text=True)
-            running.append((p, ln, vals, time.time()))
-        time.sleep(0.2)
-        for item in list(running):
-            p, ln, vals, ts = item
-            if p.poll() is None:
-                continue
-            running.remove(item)
-            err = p.stderr.read().strip().splitlines()
-            name = vals.get("description", vals.get("out", str(ln)))
-            msg = err[-1] if (p.returncode and err) else "ok"
-            print(f"[batch] {name}: exit {p.returncode} in {time.time() - ts:.0f} s  {msg}", file=sys.stderr)
-            if p.returncode:
-                failed.append(name)
-    print(f"[batch] {len(jobs)} jobs, {len(failed)} failed, {time.time() - t0:.0f} s", file=sys.stderr)
+    if opts["backend"] == "dask":
+        kill = os.environ.get(KILL_ENV)
+        results = run_dask(script, jobs, opts["jobs"], opts["scheduler"], int(kill) if kill else None)
+    else:
+        results = run_processes(script, jobs, opts["jobs"])
+    failed = []
+    for job, res in results:
+        report(job, res)
+        if res["rc"]:
+            failed.append(job["line"])
+    tail = ""
+    if failed:
+        ls = ",".join(map(str, sorted(failed)))
+        tail = f" (lines {ls}; rerun them alone with lines={ls})"
+    print(f"[batch] {len(jobs)} jobs, {len(failed)} failed{tail}, {time.time() - t0:.0f} s", file=sys.stderr)
     return 1 if failed else 0
 
 
