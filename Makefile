@@ -116,7 +116,7 @@ $(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spread
 
 # ---------------------------------------------------------------- studies
 bench: setup
-	$(PY) -m yade_scripts.studies.bench $(if $(quick),quick=$(quick))
+	$(PY) -m yade_scripts.studies.bench $(if $(quick),quick=$(quick)) $(if $(only),only=$(only)) $(if $(repeat),repeat=$(repeat))
 
 # make regress kernel=haswell: the same cases under another CPU's kernels (native, haswell, sandybridge)
 regress: setup

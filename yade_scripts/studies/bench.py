@@ -1,90 +1,167 @@
-"""Cost per particle-step of the project's loop against bare YADE (same scene, same
-contact law, same thread count), both measured in this one run.
+"""Cost of every scene against the same scene stepped by YADE's stock engines alone, measured in
+one run, interleaved and repeated, with each engine's share of the wall time.
 
-    /usr/bin/python3 -m yade_scripts.studies.bench [quick=1] [out=bench]      (make bench)
+    /usr/bin/python3 -m yade_scripts.studies.bench [quick=1] [repeat=3] [only=calving,slope] [out=bench]      (make bench)
 
-"bare" is ``O.run(N, True)`` on the built and bonded scene with only YADE's own
-engines; "project" is the same scene driven by the project's runner (Python
-stepping, stability checks every 100 steps, a timeseries record with a bond scan
-every 100 steps -- what a 20,000-step run with the default 200 records does --
-and the end snapshot).  Writes
-``out``/bench.csv and prints a markdown table; the options are ``TABLE``.
+For each case the scene is built exactly as its script builds it (parameters, block, bonds,
+``build(sim)``, ``engines(sim)``), then run ``repeat`` times in turn, each time from a fresh build:
+
+* **bare**: ``O.run(N, True)`` with only the block's stock engines (ForceResetter, collider,
+  interaction loop, NewtonIntegrator);
+* **project**: the scene's own engine list driven by the project's runner for the same N steps
+  (Python stepping, stability checks, records as often as in the scene's own run, snapshots);
+  the end checkpoint, a once-per-run cost, is timed apart and left out.
+
+Bare and project alternate, so machine noise lands on both.  YADE's engine timers
+(``O.timingEnabled``) give each engine's time in the project runs; what is left of the wall time
+is the runner's own (stepping from Python, checks, records, files).  Writes ``out``/bench.csv
+(one row per run) and prints a markdown table: the median ratio project/bare with its min-max
+range, the median cost per particle-step, and the shares.
 """
 import os
+import statistics
 import sys
 import tempfile
 import time
 
-from engines.run import params as P, runner as R, scene
-from engines.run.params import Param, ParamError
-from engines.run.setup import Setup
-from engines.yade import block, env as yade_env
+from engines.run import scene as S
+from engines.run.launch import scene_path
+from engines.run.params import Param, ParamError, fail, parse
+from engines.yade import env as yade_env
 
 TABLE = {p.name: p for p in (
-    Param("quick", bool, False, "-", "a tenth of the steps (at least 50) per case", "choice"),
+    Param("quick", bool, False, "-", "a fifth of the steps (at least 200) and, unless repeat is given, 2 repeats per case", "choice"),
+    Param("repeat", int, 3, "-", "bare/project pairs per case", "choice (the spread is visible from 3)",
+          lo=1, hi=50),
     Param("out", str, "bench", "-", "folder of bench.csv (relative to the checkout's root)", "choice"),
+    Param("only", str, "", "-", "comma-separated scenes to bench (block, calving, slope, spreading, glen_creep); "
+          "empty: all", "choice"),
 )}
 
-CASES = [("2D 30 m x 30 m", dict(dim=2, Lx=30.0, Lz=30.0), 5000),
-         ("2D 200 m x 50 m", dict(dim=2, Lx=200.0, Lz=50.0), 1000),
-         ("3D 20 m x 20 m x 20 m", dict(dim=3, Lx=20.0, Ly=20.0, Lz=20.0), 600)]
+# (name, scene, overrides, steps): every paper scene at its defaults, and elastic blocks of 1e2-1e4 particles
+CASES = [
+    ("block 2D 100 particles", "block", ["Lx=10", "Lz=10"], 5000),
+    ("block 2D 30 m x 30 m", "block", ["Lx=30", "Lz=30"], 3000),
+    ("block 2D 200 m x 50 m", "block", ["Lx=200", "Lz=50"], 1000),
+    ("block 3D 20 m cube", "block", ["dim=3", "Lx=20", "Ly=20", "Lz=20"], 500),
+    ("calving (water, dashpot off)", "calving", [], 2000),
+    ("slope (creep)", "slope", [], 2000),
+    ("spreading (creep, flips)", "spreading", [], 4000),
+    ("glen_creep 2D (creep)", "glen_creep", [], 4000),
+]
+STOCK = ("ForceResetter", "InsertionSortCollider", "InteractionLoop", "NewtonIntegrator")
 
 
-def build(over):
-    table = P.select(P.RUN + P.BLOCK + P.ICE + P.ENV)
-    vals, _ = P.parse(table, [f"{k}={v}" for k, v in over.items()])
-    setup = Setup(vals)
-    from yade import O
-    O.reset()
-    O.dt = setup.dt
-    h = block.build(O, setup.packing, setup.micro, vals, setup.damping)
-    block.bond(O, h, setup.packing)
-    return table, vals, setup, O, h
+def load_scene(name):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", scene_path(name))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def build(mod, name, words, out):
+    """The scene built and bonded as its script builds it, ready to step; (sim, runner)."""
+    run, setup, _ = S.prepare(name, mod.TABLE, argv=[f"out={out}", *words], check=getattr(mod, "check", None))
+    sim = S.Sim(run, setup)
+    run.quiet = True
+    run.prepare_output()
+    sim.start(getattr(mod, "build", None), mod.engines)
+    lo, hi, extent = setup.domain()
+    run.domain_extent = extent
+    return sim, run, (lo, hi)
+
+
+def bare(mod, name, words, n, tmp):
+    sim, run, _ = build(mod, name, words, os.path.join(tmp, "bare"))
+    O, b = sim.O, sim.block
+    O.engines = [b.resetter, b.collider, b.interactions, b.newton]
+    O.run(10, True)
+    t0 = time.perf_counter()
+    O.run(n, True)
+    return time.perf_counter() - t0, sim
+
+
+def project(mod, name, words, n, tmp):
+    sim, run, domain = build(mod, name, words, os.path.join(tmp, "project"))
+    O = sim.O
+    dt = sim.setup.dt
+    if not run.p["record_every"]:            # records as often as in the scene's own run: 200 over its t_end
+        run.p["record_every"] = run.p["t_end"] / 200.0
+    run.p["t_end"] = O.time + n * dt
+    ck = [0.0]                               # the end checkpoint is a once-per-run cost: timed apart
+    save = run.checkpoint
+
+    def timed_checkpoint(*a):
+        t = time.perf_counter()
+        save(*a)
+        ck[0] += time.perf_counter() - t
+    run.checkpoint = timed_checkpoint
+    O.timingEnabled = True
+    t0 = time.perf_counter()
+    it0 = O.iter
+    run.run(dt, engines_state=sim.engines_state, domain=domain)
+    wall = time.perf_counter() - t0 - ck[0]
+    shares = {}
+    for e in O.engines:
+        key = getattr(e, "label", "") if type(e).__name__ == "PyRunner" else type(e).__name__
+        shares[key] = shares.get(key, 0.0) + e.execTime * 1e-9
+    O.timingEnabled = False
+    return wall, O.iter - it0, shares, sim
 
 
 def main(argv):
     try:
-        opts, _ = P.parse(TABLE, argv)
+        opts, given = parse(TABLE, argv)
     except ParamError as e:
-        P.fail(e)
-    quick, out = opts["quick"], os.path.join(scene.root_dir(), opts["out"])
+        fail(e)
+    out = os.path.join(S.root_dir(), opts["out"])
+    repeat = 2 if opts["quick"] and "repeat" not in given else opts["repeat"]
+    only = [x for x in opts["only"].split(",") if x]
+    known = sorted({c[1] for c in CASES})
+    for x in only:
+        if x not in known:
+            fail(ParamError("only", f"{x!r} is not one of {', '.join(known)}"))
     yade_env.load(1)
-    rows = []
-    for name, over, n in CASES:
-        if quick:
-            n = max(50, n // 10)
-        table, vals, setup, O, h = build(over)
-        O.run(20, True)
-        t0 = time.time()
-        O.run(n, True)
-        bare = time.time() - t0
-        table, vals, setup, O, h = build(dict(over, t_end=n * setup.dt, record_every=100 * setup.dt))
-        with tempfile.TemporaryDirectory() as d:
-            vals["out"] = d
-            run = R.Runner("bench", table, vals, set(), scene.root_dir())
-            run.quiet = True
-            run.prepare_output()
-            run.bind(O, h["law"], h["newton"], h["mass"], h["radius"], h["ids"])
-            run.info["energy_bound_J"] = 1e300
-            lo, hi, ext = setup.domain()
-            run.domain_extent = ext
-            it0 = O.iter
-            t0 = time.time()
-            run.run(setup.dt, domain=(lo, hi))
-            proj = time.time() - t0
-            n_proj = O.iter - it0
-        npart = setup.packing.n
-        rows.append((name, npart, len(setup.packing.bonds), 1e6 * bare / (n * npart),
-                     1e6 * proj / (n_proj * npart), (proj / n_proj) / (bare / n), 1e3 * bare / n))
+    rows, table = [], []
+    for label, name, words, n in CASES:
+        if only and name not in only:
+            continue
+        if opts["quick"]:
+            n = max(200, n // 5)
+        mod = load_scene(name)
+        ratios, bare_us, shares_all = [], [], []
+        for k in range(repeat):
+            with tempfile.TemporaryDirectory() as tmp:
+                tb, sim = bare(mod, name, words, n, tmp)
+                tp, steps, shares, sim = project(mod, name, words, n, tmp)
+            npart = sim.setup.packing.n
+            r = (tp / steps) / (tb / n)
+            ratios.append(r)
+            bare_us.append(1e6 * tb / (n * npart))
+            runner = tp - sum(shares.values())
+            shares = {**shares, "runner (Python stepping, checks, records, files)": runner}
+            shares_all.append({kk: v / tp for kk, v in shares.items()})
+            rows.append([label, k, npart, n, steps, tb, tp, r] + [f"{kk}={v / tp:.4f}" for kk, v in shares.items()])
+            print(f"[bench] {label} #{k + 1}: bare {tb:.2f} s, project {tp:.2f} s, ratio {r:.2f}", file=sys.stderr,
+                  flush=True)
+        keys = list(shares_all[0])
+        med = {kk: statistics.median(s.get(kk, 0.0) for s in shares_all) for kk in keys}
+        py = {kk: v for kk, v in med.items() if kk not in STOCK}
+        table.append((label, npart, statistics.median(ratios), min(ratios), max(ratios), statistics.median(bare_us),
+                      ", ".join(f"{kk} {100 * v:.0f} %" for kk, v in sorted(py.items(), key=lambda x: -x[1])
+                                if v >= 0.005),
+                      100 * sum(v for kk, v in med.items() if kk in STOCK)))
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "bench.csv"), "w") as f:
-        f.write("case,particles,bonds,bare_us_per_particle_step,project_us_per_particle_step,ratio,bare_ms_per_step\n")
+        f.write("case,repeat,particles,steps_bare,steps_project,bare_s,project_s,ratio,shares\n")
         for r in rows:
-            f.write(",".join(str(x) for x in r) + "\n")
-    print("| case | particles | bonds | bare YADE (µs/particle-step) | project (µs/particle-step) | ratio | bare ms/step |")
-    print("|---|---|---|---|---|---|---|")
-    for r in rows:
-        print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.3f} | {r[4]:.3f} | {r[5]:.3f} | {r[6]:.2f} |")
+            f.write(",".join(str(x) for x in r[:8]) + "," + ";".join(r[8:]) + "\n")
+    print(f"| case | particles | project / bare (median, min-max of {repeat}) | bare µs/particle-step | "
+          "stock engines' share | Python engines and runner |")
+    print("|---|---|---|---|---|---|")
+    for t in table:
+        print(f"| {t[0]} | {t[1]} | {t[2]:.2f} ({t[3]:.2f}-{t[4]:.2f}) | {t[5]:.3f} | {t[7]:.0f} % | {t[6]} |")
     return 0
 
 
