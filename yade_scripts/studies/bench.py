@@ -14,7 +14,7 @@ For each case the scene is built exactly as its script builds it (parameters, bl
 
 Bare and project alternate, so machine noise lands on both.  YADE's engine timers
 (``O.timingEnabled``) give each engine's time in the project runs; what is left of the wall time
-is the runner's own (stepping from Python, checks, records, files).  Writes ``out``/bench.csv
+is the runner's own ("runner": stepping from Python, checks, records, files).  Writes ``out``/bench.csv
 (one row per run) and prints a markdown table: the median ratio project/bare with its min-max
 range, the median cost per particle-step, and the shares.
 """
@@ -140,7 +140,7 @@ def main(argv):
             ratios.append(r)
             bare_us.append(1e6 * tb / (n * npart))
             runner = tp - sum(shares.values())
-            shares = {**shares, "runner (Python stepping, checks, records, files)": runner}
+            shares = {**shares, "runner": runner}       # Python stepping, checks, records, files
             shares_all.append({kk: v / tp for kk, v in shares.items()})
             rows.append([label, k, npart, n, steps, tb, tp, r] + [f"{kk}={v / tp:.4f}" for kk, v in shares.items()])
             print(f"[bench] {label} #{k + 1}: bare {tb:.2f} s, project {tp:.2f} s, ratio {r:.2f}", file=sys.stderr,
@@ -159,7 +159,7 @@ def main(argv):
             f.write(",".join(str(x) for x in r[:8]) + "," + ";".join(r[8:]) + "\n")
     print(f"| case | particles | project / bare (median, min-max of {repeat}) | bare µs/particle-step | "
           "stock engines' share | Python engines and runner |")
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|")  # runner: Python stepping, checks, records and files
     for t in table:
         print(f"| {t[0]} | {t[1]} | {t[2]:.2f} ({t[3]:.2f}-{t[4]:.2f}) | {t[5]:.3f} | {t[7]:.0f} % | {t[6]} |")
     return 0
