@@ -139,18 +139,22 @@ class Creep:
             return
         n = self.n
         check = self.fracture == "pass"
-        intact, loose = [], []
+        intact, loose, ids = [], [], []
         pen, unp, fn2, fs2, mb2, mt2 = [], [], [], [], [], []
         nadh, sadh, tanf, prev = [], [], [], []
         old = self._unp
         for i in O.interactions:
-            if not i.isReal or i.id1 >= n or i.id2 >= n:
+            if not i.isReal:
+                continue
+            id1, id2 = i.id1, i.id2
+            if id1 >= n or id2 >= n:
                 continue
             ph = i.phys
             if ph.cohesionBroken:
                 loose.append(i)
                 continue
             intact.append(i)
+            ids.append((id1, id2))
             pen.append(i.geom.penetrationDepth)
             unp.append(ph.unp)
             fs2.append(ph.shearForce.squaredNorm())
@@ -158,12 +162,18 @@ class Creep:
                 nadh.append(ph.normalAdhesion)
                 sadh.append(ph.shearAdhesion)
                 tanf.append(ph.tangensOfFrictionAngle)
-                prev.append(old.get((i.id1, i.id2), np.nan))
+                prev.append(old.get((id1, id2), np.nan))
             if self.melt:
-                fn2.append(ph.normalForce.squaredNorm())
                 mb2.append(ph.moment_bending.squaredNorm())
-                mt2.append(ph.moment_twist.squaredNorm())
+                if self.dim == 3:         # in 2D the twist is exactly 0 (rotations about y, bonds in x-z)
+                    mt2.append(ph.moment_twist.squaredNorm())
         pen, unp, fs2 = np.array(pen, dtype=float), np.array(unp, dtype=float), np.array(fs2, dtype=float)
+        if self.melt:
+            # |normalForce|^2 of YADE's law, kn (pen - unp) along the unit normal, without reading the
+            # Vector3 (2 us a bond): equal to its squaredNorm within an ulp of |normal|^2 = 1
+            fn2 = (self.kn * (pen - unp)) ** 2
+            if self.dim == 2:
+                mt2 = np.zeros(len(pen))
         keep = np.arange(len(intact))
         if check:
             broken = model.fracture_mask(pen, unp, fs2, nadh, sadh, tanf, prev, self.kn, 1e-12 * self.a)
@@ -172,10 +182,13 @@ class Creep:
             self.fractured += int(broken.sum())
             keep = np.nonzero(~broken)[0]
         # the rest overlaps after this pass, for the next pass's yield criterion (pass mode only)
-        self._unp = {(intact[k].id1, intact[k].id2): float(unp[k]) for k in keep} if check else {}
+        self._unp = {ids[k]: float(unp[k]) for k in keep} if check else {}
         bonds = [intact[k] for k in keep] if self.melt else []
+        # the bonds' ids, rest overlaps and overlaps, kept up to date through the pass for the flips
+        ij = np.array(ids, dtype=np.int64).reshape(-1, 2)[keep]
+        unp_b, pen_b, alive = unp[keep], pen[keep], np.ones(len(keep), bool)
         if bonds:
-            energy = model.bond_energy(np.array(fn2)[keep], fs2[keep], np.array(mb2)[keep], np.array(mt2)[keep],
+            energy = model.bond_energy(fn2[keep], fs2[keep], np.array(mb2)[keep], np.asarray(mt2, dtype=float)[keep],
                                        self.kn, self.ks, self.kr, self.ktw)
             lam = model.melt_rates(energy, self.coef)
             self.last_max_lam_dt = float(lam.max() * dt)
@@ -191,10 +204,11 @@ class Creep:
                 for k in hit:
                     break_bond(bonds[k])
             elif len(hit):
-                self.relax(bonds, hit, unp[keep], pen[keep])
+                unp_b, gone = self.relax(bonds, hit, unp_b, pen_b, ij)
+                alive[gone] = False
             self.melted += len(hit)
         if self.flip_angle > 0 and bonds:
-            self.flip(bonds)
+            self.flip(bonds, ij, unp_b, pen_b, alive)
         if self.refreeze_rate > 0 and loose:
             pf = model.refreeze_probability(self.refreeze_rate, dt)
             hit = np.nonzero(self.rng.random(len(loose)) < pf)[0]
@@ -213,20 +227,22 @@ class Creep:
             self._tri_area0 = model.reference_areas(self._tri, self._tri_ref, self.area0) if self._tri_ref else None
         return self._tri, self._tri_area0
 
-    def relax(self, bonds, hit, unp, pen):
+    def relax(self, bonds, hit, unp, pen, ij=None):
         """Melt and refreeze the bonds ``bonds[hit]`` in relax mode: new rest overlaps from
         model.relax_rest_overlaps (and model.keep_area with ``relax_volume=area``), the neighbour
         exchange (model.exchange_mask) breaks the melted bonds that would rest too long, and the
         refrozen bonds lose their shear force and bending/twist references.  ``unp``, ``pen``:
-        the bonds' rest overlaps and overlaps [m]."""
-        ij = np.array([(b.id1, b.id2) for b in bonds])
+        the bonds' rest overlaps and overlaps [m]; ``ij`` their body ids (read from YADE if None).
+        Returns the bonds' rest overlaps after the pass and the indices of the exchanged (broken) ones."""
+        if ij is None:
+            ij = np.array([(b.id1, b.id2) for b in bonds])
         new = model.relax_rest_overlaps(ij, hit, unp, pen, self.a, self.n, self.dim,
                                         remove_trace=self.volume == "linear")
         if self.volume == "area":
             tri, ref = self._triangles(ij)
             new = model.keep_area(ij, new, hit, tri, self.rest_ref, self.n, self.area0, ref,
                                   step_max=AREA_STEP_MAX if self.flip_angle > 0 else None)
-        refreeze = hit
+        refreeze, broken = hit, hit[:0]
         if self.break_stretch > 0:
             # the spheres of an exchanged bond are apart: no force, no repulsion; they refreeze
             # at refreeze_rate once touching
@@ -234,7 +250,7 @@ class Creep:
             for k in hit[gone]:
                 break_bond(bonds[k])
             new[hit[gone]] = unp[hit[gone]]
-            refreeze = hit[~gone]
+            refreeze, broken = hit[~gone], hit[gone]
             self.exchanged += int(gone.sum())
         check = self.fracture == "pass"
         for k in np.nonzero(np.abs(new - unp) > 0)[0]:
@@ -246,8 +262,9 @@ class Creep:
             b = bonds[k]
             b.phys.shearForce = (0.0, 0.0, 0.0)
             b.phys.initCohesion = True
+        return new, broken
 
-    def flip(self, bonds):
+    def flip(self, bonds, ij=None, unp=None, pen=None, alive=None):
         """Delaunay flips (2D, relax mode) of the intact ones of ``bonds``, planned by
         model.flip_plan on the current positions.  The new diagonal CD is bonded where it is
         (rest length = current distance: no force) with an intact bond's strengths: a touching
@@ -256,22 +273,32 @@ class Creep:
         a separated pair without adhesion).  The old diagonal AB (spheres apart) is erased: a
         broken pair would keep its rest length, push as a contact between separated spheres and
         refreeze across CD.  The triangles' reference areas are shared out
-        (model.split_reference)."""
+        (model.split_reference).  ``ij``, ``unp``, ``pen``, ``alive``: the bonds' body ids, rest
+        overlaps and overlaps [m] and which are intact, as the pass left them (read from YADE
+        if None)."""
         from yade import utils
         O, n = self.O, self.n
-        live = [b for b in bonds if not b.phys.cohesionBroken]
+        if alive is None:
+            alive = np.array([not b.phys.cohesionBroken for b in bonds], bool)
+        idx = np.nonzero(alive)[0]
+        live = [bonds[k] for k in idx]
         if not live:
             return
         if self._tmpl is None:
             ph = live[0].phys
             self._tmpl = (ph.normalAdhesion, ph.shearAdhesion, ph.fragile, ph.unpMax)
-        ij = np.array([(b.id1, b.id2) for b in live])
+        ij = np.array([(b.id1, b.id2) for b in live]) if ij is None else ij[idx]
         tri, _ = self._triangles(ij)
         if not len(tri):
             return
-        pos = np.array([tuple(O.bodies[k].state.pos) for k in range(n)])[:, [0, 2]]
-        L = self.rest_ref - np.array([b.phys.unp for b in live])     # rest lengths
-        touching = np.array([b.geom.penetrationDepth >= 0 for b in live])
+        import yade._utils as yu         # bulk coordinates of the bodies with a shape, in id order
+        pos = np.column_stack([np.asarray(yu.coordsAndDisplacements(ax)[0])[:n] for ax in (0, 2)])
+        if unp is None:
+            unp = np.array([b.phys.unp for b in bonds])
+        if pen is None:
+            pen = np.array([b.geom.penetrationDepth for b in bonds])
+        L = self.rest_ref - unp[idx]                 # rest lengths
+        touching = pen[idx] >= 0
         for k, A, B, C, D, lengths in model.flip_plan(ij, tri, pos, L, touching, self.flip_angle):
             i = O.interactions[C, D] if O.interactions.has(C, D) else None
             if i is not None and i.isReal and i.geom.penetrationDepth >= 0:
