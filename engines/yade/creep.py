@@ -99,6 +99,9 @@ class Creep:
         self.fracture = fracture        # pass: this engine breaks bonds at their strength; law: YADE's fragile bonds
         self.fractured = 0              # bonds this engine broke at their strength
         self._unp = {}                  # (id1, id2) -> unp of every intact bond after the last pass
+        self._strengths = {}            # (id1, id2) -> (normalAdhesion, shearAdhesion, tan friction) of an
+        #                                 intact bond, read once; forgotten when this engine breaks, refreezes,
+        #                                 creates or erases the bond (nothing else changes them in pass mode)
         self._tri_key, self._tri, self._tri_area0 = None, None, None
         self._tri_ref = {}              # with flips: (p, q, r) sorted -> reference area [m^2] (else a0)
         self.a = a
@@ -143,6 +146,7 @@ class Creep:
         pen, unp, fn2, fs2, mb2, mt2 = [], [], [], [], [], []
         nadh, sadh, tanf, prev = [], [], [], []
         old = self._unp
+        strengths = self._strengths
         for i in O.interactions:
             if not i.isReal:
                 continue
@@ -159,9 +163,12 @@ class Creep:
             unp.append(ph.unp)
             fs2.append(ph.shearForce.squaredNorm())
             if check:
-                nadh.append(ph.normalAdhesion)
-                sadh.append(ph.shearAdhesion)
-                tanf.append(ph.tangensOfFrictionAngle)
+                st = strengths.get((id1, id2))
+                if st is None:            # read once per bond life (0.6 us a field): see _forget
+                    st = strengths[(id1, id2)] = (ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle)
+                nadh.append(st[0])
+                sadh.append(st[1])
+                tanf.append(st[2])
                 prev.append(old.get((id1, id2), np.nan))
             if self.melt:
                 mb2.append(ph.moment_bending.squaredNorm())
@@ -179,6 +186,7 @@ class Creep:
             broken = model.fracture_mask(pen, unp, fs2, nadh, sadh, tanf, prev, self.kn, 1e-12 * self.a)
             for k in np.nonzero(broken)[0]:
                 break_bond(intact[k])
+                self._forget(*ids[k])
             self.fractured += int(broken.sum())
             keep = np.nonzero(~broken)[0]
         # the rest overlaps after this pass, for the next pass's yield criterion (pass mode only)
@@ -203,6 +211,7 @@ class Creep:
             if self.melt_mode == "break":
                 for k in hit:
                     break_bond(bonds[k])
+                    self._forget(*ij[k])
             elif len(hit):
                 unp_b, gone = self.relax(bonds, hit, unp_b, pen_b, ij)
                 alive[gone] = False
@@ -214,6 +223,7 @@ class Creep:
             hit = np.nonzero(self.rng.random(len(loose)) < pf)[0]
             for k in hit:
                 loose[k].phys.initCohesion = True
+                self._forget(loose[k].id1, loose[k].id2)
             self.refrozen += len(hit)
         self.loose = len(loose)
         self.passes += 1
@@ -249,6 +259,7 @@ class Creep:
             gone = model.exchange_mask(hit, new, pen, self.rest_ref, self.a, self.break_stretch)
             for k in hit[gone]:
                 break_bond(bonds[k])
+                self._forget(*ij[k])
             new[hit[gone]] = unp[hit[gone]]
             refreeze, broken = hit[~gone], hit[gone]
             self.exchanged += int(gone.sum())
@@ -261,7 +272,8 @@ class Creep:
         for k in refreeze:
             b = bonds[k]
             b.phys.shearForce = (0.0, 0.0, 0.0)
-            b.phys.initCohesion = True
+            b.phys.initCohesion = True     # YADE sets its adhesions anew at the next step
+            self._forget(*ij[k])
         return new, broken
 
     def flip(self, bonds, ij=None, unp=None, pen=None, alive=None):
@@ -301,6 +313,7 @@ class Creep:
         touching = pen[idx] >= 0
         for k, A, B, C, D, lengths in model.flip_plan(ij, tri, pos, L, touching, self.flip_angle):
             i = O.interactions[C, D] if O.interactions.has(C, D) else None
+            self._forget(C, D)
             if i is not None and i.isReal and i.geom.penetrationDepth >= 0:
                 i.phys.initCohesion = True          # touching: refreeze as a touching pair does
             else:
@@ -318,8 +331,14 @@ class Creep:
                 model.split_reference(ref, *lengths[1:])
             self._tri_key = None                     # the reference areas changed: rebuild the cache
             O.interactions.erase(*ab)
+            self._forget(*ab)
             self._unp.pop(ab, None)
             self.flipped += 1
+
+    def _forget(self, a, b):
+        """Drop the cached strengths of the bond between bodies a and b (either order)."""
+        self._strengths.pop((int(a), int(b)), None)
+        self._strengths.pop((int(b), int(a)), None)
 
     # -- checkpoint state --------------------------------------------------------
     def state(self):
