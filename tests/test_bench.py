@@ -13,7 +13,8 @@ def test_engine_shares_are_within_the_wall_time(tmp_path):
     rows = list(csv.reader(open(tmp_path / "bench.csv")))[1:]
     assert len(rows) == 1
     ratio = float(rows[0][7])
-    shares = dict(kv.split("=") for kv in rows[0][8].split(";"))
+    assert float(rows[0][8]) > 0                       # creep cost per bond and pass [us]
+    shares = dict(kv.split("=") for kv in rows[0][9].split(";"))
     shares = {k: float(v) for k, v in shares.items()}
     # the scene's engines, each timed by YADE, and the runner's remainder
     assert {"ForceResetter", "InsertionSortCollider", "InteractionLoop", "NewtonIntegrator", "creep"} <= set(shares)

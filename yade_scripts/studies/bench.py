@@ -102,12 +102,15 @@ def project(mod, name, words, n, tmp):
     it0 = O.iter
     run.run(dt, engines_state=sim.engines_state, domain=domain)
     wall = time.perf_counter() - t0 - ck[0]
-    shares = {}
+    shares, calls = {}, {}
     for e in O.engines:
         key = getattr(e, "label", "") if type(e).__name__ == "PyRunner" else type(e).__name__
         shares[key] = shares.get(key, 0.0) + e.execTime * 1e-9
+        calls[key] = calls.get(key, 0) + e.execCount
     O.timingEnabled = False
-    return wall, O.iter - it0, shares, sim
+    # the creep pass's cost per bond and pass [s], the figure of issue 18's goal (bonds at the start)
+    per_bond = shares["creep"] / (calls["creep"] * run.info["bonds_initial"]) if calls.get("creep") else None
+    return wall, O.iter - it0, shares, per_bond, sim
 
 
 def main(argv):
@@ -130,11 +133,13 @@ def main(argv):
         if opts["quick"]:
             n = max(200, n // 5)
         mod = load_scene(name)
-        ratios, bare_us, shares_all = [], [], []
+        ratios, bare_us, shares_all, creep_us = [], [], [], []
         for k in range(repeat):
             with tempfile.TemporaryDirectory() as tmp:
                 tb, sim = bare(mod, name, words, n, tmp)
-                tp, steps, shares, sim = project(mod, name, words, n, tmp)
+                tp, steps, shares, per_bond, sim = project(mod, name, words, n, tmp)
+            if per_bond is not None:
+                creep_us.append(1e6 * per_bond)
             npart = sim.setup.packing.n
             r = (tp / steps) / (tb / n)
             ratios.append(r)
@@ -142,7 +147,8 @@ def main(argv):
             runner = tp - sum(shares.values())
             shares = {**shares, "runner": runner}       # Python stepping, checks, records, files
             shares_all.append({kk: v / tp for kk, v in shares.items()})
-            rows.append([label, k, npart, n, steps, tb, tp, r] + [f"{kk}={v / tp:.4f}" for kk, v in shares.items()])
+            rows.append([label, k, npart, n, steps, tb, tp, r, 1e6 * per_bond if per_bond is not None else ""]
+                        + [f"{kk}={v / tp:.4f}" for kk, v in shares.items()])
             print(f"[bench] {label} #{k + 1}: bare {tb:.2f} s, project {tp:.2f} s, ratio {r:.2f}", file=sys.stderr,
                   flush=True)
         keys = list(shares_all[0])
@@ -151,17 +157,18 @@ def main(argv):
         table.append((label, npart, statistics.median(ratios), min(ratios), max(ratios), statistics.median(bare_us),
                       ", ".join(f"{kk} {100 * v:.0f} %" for kk, v in sorted(py.items(), key=lambda x: -x[1])
                                 if v >= 0.005),
-                      100 * sum(v for kk, v in med.items() if kk in STOCK)))
+                      100 * sum(v for kk, v in med.items() if kk in STOCK),
+                      f"{statistics.median(creep_us):.2f}" if creep_us else "-"))
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "bench.csv"), "w") as f:
-        f.write("case,repeat,particles,steps_bare,steps_project,bare_s,project_s,ratio,shares\n")
+        f.write("case,repeat,particles,steps_bare,steps_project,bare_s,project_s,ratio,creep_us_per_bond_pass,shares\n")
         for r in rows:
-            f.write(",".join(str(x) for x in r[:8]) + "," + ";".join(r[8:]) + "\n")
+            f.write(",".join(str(x) for x in r[:9]) + "," + ";".join(r[9:]) + "\n")
     print(f"| case | particles | project / bare (median, min-max of {repeat}) | bare µs/particle-step | "
-          "stock engines' share | Python engines and runner |")
-    print("|---|---|---|---|---|---|")  # runner: Python stepping, checks, records and files
+          "stock engines' share | Python engines and runner | creep µs per bond and pass |")
+    print("|---|---|---|---|---|---|---|")  # runner: Python stepping, checks, records and files
     for t in table:
-        print(f"| {t[0]} | {t[1]} | {t[2]:.2f} ({t[3]:.2f}-{t[4]:.2f}) | {t[5]:.3f} | {t[7]:.0f} % | {t[6]} |")
+        print(f"| {t[0]} | {t[1]} | {t[2]:.2f} ({t[3]:.2f}-{t[4]:.2f}) | {t[5]:.3f} | {t[7]:.0f} % | {t[6]} | {t[8]} |")
     return 0
 
 
