@@ -19,7 +19,7 @@ def test_engine_shares_are_within_the_wall_time(tmp_path):
     # the scene's engines, each timed by YADE, and the runner's remainder
     assert {"ForceResetter", "InsertionSortCollider", "InteractionLoop", "NewtonIntegrator", "creep"} <= set(shares)
     assert all(v >= 0 for v in shares.values())
-    assert abs(sum(shares.values()) - 1.0) < 1e-9
+    assert abs(sum(shares.values()) - 1.0) < 1e-3                  # (each written to 4 decimals)
     assert ratio > 0
 
 
