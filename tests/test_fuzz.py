@@ -5,7 +5,6 @@ and over each scene's own parameter table, so a new scene or parameter is fuzzed
 file.  Which values are bad comes from each parameter's documented kind and range (an oracle written
 here, not the parser's own check)."""
 import glob
-import importlib.util
 import json
 import math
 import os
@@ -17,18 +16,12 @@ from conftest import PY, ROOT
 
 from engines.run import params as P
 from engines.run import scene as S
+from engines.run.launch import load_scene
 
 SCENES = sorted(os.path.splitext(os.path.basename(f))[0] for f in glob.glob(os.path.join(ROOT, "yade_scripts", "*.py"))
                 if not os.path.basename(f).startswith("_"))
 FUZZ = ["nan", "inf", "-inf", "1e9999", "1e300", "-1e300", "1000000000000000000", "0", "-1", "1.5", "abc", "",
         "[1, nan]", "[1, 'a']", "[1, -1e300]", "True", "None", "{}"]
-
-
-def load(name):
-    spec = importlib.util.spec_from_file_location(f"scene_{name}", os.path.join(ROOT, "yade_scripts", name + ".py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def literal(raw):
@@ -69,7 +62,7 @@ def acceptable(p, raw):
 
 def cases():
     for name in SCENES:
-        mod = load(name)
+        mod = load_scene(name)
         for key, p in mod.TABLE.items():
             for raw in FUZZ:
                 if not acceptable(p, raw):
@@ -100,7 +93,7 @@ def test_every_numeric_parameter_has_a_finite_range():
 @pytest.mark.parametrize("name", SCENES)
 def test_refusal_from_the_command_line(tmp_path, name):
     """The same refusals end the process with one line and exit 2, and no manifest."""
-    mod = load(name)
+    mod = load_scene(name)
     first = next(iter(k for k, p in mod.TABLE.items() if p.kind is float))
     for words, key in [([f"{first}=nan"], first), (["seed=1", "seed=2"], "seed"), (["snapshots=[0.1, 'x']"],
                                                                                    "snapshots")]:

@@ -25,7 +25,6 @@ Every line is reported when it ends (exit status, wall time, the run's last erro
 whose worker died is reported as such, not retried.  At the end the failed lines are listed with
 the ``lines=`` word that reruns them alone.  Exits 1 if any line failed.
 """
-import importlib.util
 import os
 import shlex
 import subprocess
@@ -33,10 +32,9 @@ import sys
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
+from .launch import PY, ROOT, load_scene
 from .params import Param, ParamError, fail, parse
 
-PY = "/usr/bin/python3"
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 KILL_ENV = "GLACIER_BATCH_KILL_WORKER_AT"   # fault injection for the tests: the line whose worker dies
 
 OPTIONS = {p.name: p for p in (
@@ -78,9 +76,7 @@ def line_env(header, vals):
 
 def check_lines(script, jobs):
     """Parse every job's words with the scene's table (and its own check) before any job starts."""
-    spec = importlib.util.spec_from_file_location("batch_scene", script)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_scene(script)
     for job in jobs:
         try:
             v, _ = parse(mod.TABLE, job["words"])

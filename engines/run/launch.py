@@ -68,6 +68,17 @@ def scene_path(scene):
     return os.path.join(ROOT, "yade_scripts", scene + ".py")
 
 
+def load_scene(scene):
+    """A scene's module (its TABLE, check, build, engines, summarize), loaded from its file without
+    running it: a scene runs only under ``__main__``, and importing one imports no YADE."""
+    import importlib.util
+    path = scene_path(scene)
+    spec = importlib.util.spec_from_file_location(f"scene_{os.path.splitext(os.path.basename(path))[0]}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def threads_of(words):
     """The ``threads=`` word's value, 1 if there is none."""
     for w in words:

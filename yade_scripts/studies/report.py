@@ -234,14 +234,6 @@ def verifications():
 _LIMITS = {}
 
 
-def _scene_table(scene):
-    import importlib.util
-    spec = importlib.util.spec_from_file_location(f"_report_scene_{scene}", launch.scene_path(scene))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod.TABLE
-
-
 def word(words, key, default):
     """The value of the last ``key=`` word, ``default`` if there is none."""
     vals = [w.split("=", 1)[1] for w in words if w.split("=", 1)[0] == key]
@@ -254,7 +246,7 @@ def stable_limit(scene, words):
     skip = ("t_end", "melt_period", "record_every", "dt_safety", "threads")
     key = (scene, tuple(w for w in words if w.split("=")[0] not in skip))
     if key not in _LIMITS:
-        vals, _ = params.parse(_scene_table(scene), list(key[1]))
+        vals, _ = params.parse(launch.load_scene(scene).TABLE, list(key[1]))
         _LIMITS[key] = Setup(vals).dt_limit
     return _LIMITS[key]
 
