@@ -32,7 +32,7 @@ import numpy as np
 from ..yade import block, env as yade_env
 from . import params as P
 from . import runner as R
-from .checks import has_water
+from .params import has_water
 from .setup import Setup
 
 def root_dir():
@@ -64,6 +64,21 @@ def main(scene, table, engines, build=None, summarize=None, check=None, argv=Non
         run, setup, st = prepare(scene, table, argv, check)
     except P.ParamError as e:
         P.fail(e)
+    sim, domain = begin(run, setup, st, engines, build)
+    try:
+        run.run(setup.dt, engines_state=sim.engines_state, domain=domain, restarted=st is not None)
+    except R.Unstable:
+        sys.exit(R.EXIT_UNSTABLE)         # the manifest says failed, and why
+    if summarize:
+        summarize(sim)
+    run.finish()
+    return sim
+
+
+def begin(run, setup, st, engines, build=None):
+    """After every check passed (``prepare``): write the ``running`` outputs, build and bond the
+    block or resume from the checkpoint state ``st``, and install the scene's engines.  Returns
+    (sim, domain): the live simulation, ready to step, and the box its particles must stay in."""
     sim = Sim(run, setup)
     if st is not None:
         run.restore_outputs(st)
@@ -74,14 +89,7 @@ def main(scene, table, engines, build=None, summarize=None, check=None, argv=Non
         sim.start(build, engines)
     lo, hi, extent = setup.domain()
     run.domain_extent = extent
-    try:
-        run.run(setup.dt, engines_state=sim.engines_state, domain=(lo, hi), restarted=st is not None)
-    except R.Unstable:
-        sys.exit(R.EXIT_UNSTABLE)         # the manifest says failed, and why
-    if summarize:
-        summarize(sim)
-    run.finish()
-    return sim
+    return sim, (lo, hi)
 
 
 class Sim:

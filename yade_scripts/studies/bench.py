@@ -25,7 +25,7 @@ import tempfile
 import time
 
 from engines.run import scene as S
-from engines.run.launch import scene_path
+from engines.run.launch import load_scene
 from engines.run.params import Param, ParamError, fail, parse
 from engines.yade import env as yade_env
 
@@ -52,24 +52,12 @@ CASES = [
 STOCK = ("ForceResetter", "InsertionSortCollider", "InteractionLoop", "NewtonIntegrator")
 
 
-def load_scene(name):
-    import importlib.util
-    spec = importlib.util.spec_from_file_location(f"bench_{name}", scene_path(name))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def build(mod, name, words, out):
     """The scene built and bonded as its script builds it, ready to step; (sim, runner)."""
-    run, setup, _ = S.prepare(name, mod.TABLE, argv=[f"out={out}", *words], check=getattr(mod, "check", None))
-    sim = S.Sim(run, setup)
+    run, setup, st = S.prepare(name, mod.TABLE, argv=[f"out={out}", *words], check=getattr(mod, "check", None))
     run.quiet = True
-    run.prepare_output()
-    sim.start(getattr(mod, "build", None), mod.engines)
-    lo, hi, extent = setup.domain()
-    run.domain_extent = extent
-    return sim, run, (lo, hi)
+    sim, domain = S.begin(run, setup, st, mod.engines, getattr(mod, "build", None))
+    return sim, run, domain
 
 
 def bare(mod, name, words, n, tmp):
