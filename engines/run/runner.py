@@ -35,11 +35,11 @@ import time
 
 import numpy as np
 
-from .outputs import (check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default,
-                      project_files, write_json)
+from .outputs import check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default, write_json
 from ..model.graph import components
 from .guard import Unstable, check_domain, check_energy, check_record, energy_bound
 from ..yade import env as yade_env
+from ..yade.block import particle_positions
 
 EXIT_UNSTABLE = 3
 
@@ -101,9 +101,6 @@ class Runner:
     def write_manifest(self):
         write_json(os.path.join(self.out, "manifest.json"), self.manifest())
 
-    def project_files(self):
-        return project_files(self.out)
-
     def check_output(self):
         """Every check of the output folder (and, on restart, the checkpoint) before anything
         is written; the checkpoint state or None (engines/run/outputs.py)."""
@@ -131,14 +128,9 @@ class Runner:
         self.radius = np.asarray(radius, float)
         self.ids = np.asarray(ids, int)
         self.total_mass = float(self.mass.sum())
-        import yade._utils as yu
-        self._coords = yu.coordsAndDisplacements
 
     def positions(self):
-        cols = [np.asarray(self._coords(ax)[0]) for ax in range(3)]
-        # coordsAndDisplacements covers every body with a shape in id order;
-        # keep the scene's particles (bodies 0..N-1 are particles by construction)
-        return np.column_stack(cols)[: len(self.ids)]
+        return particle_positions(len(self.ids))
 
     def epot(self, pos):
         g = np.asarray(self.newton.gravity)    # (no BLAS: the same bits on every CPU)
@@ -372,8 +364,7 @@ class Runner:
               file=sys.stderr)
 
     def finish(self):
-        with open(os.path.join(self.out, "summary.json"), "w") as f:
-            json.dump(self.summary, f, indent=1, default=json_default)
+        write_json(os.path.join(self.out, "summary.json"), self.summary)
         self.status = "complete"
         self.write_manifest()
 

@@ -139,6 +139,14 @@ def bond(O, scene, packing, porosity=0.0, seed=0, weibull=0.0):
     return len(pairs)
 
 
+def particle_positions(n):
+    """Positions [m] of the particles, bodies 0..n-1, as an (n, 3) array, read in bulk:
+    ``coordsAndDisplacements`` covers every body with a shape in id order, and the
+    particles come first by construction."""
+    import yade._utils as yu
+    return np.column_stack([np.asarray(yu.coordsAndDisplacements(ax)[0]) for ax in range(3)])[:n]
+
+
 def break_bond(i):
     """Break a bond from Python into the state the law leaves after a failure."""
     i.phys.cohesionBroken = True

@@ -57,7 +57,7 @@ import numpy as np
 from ..model import calibration
 from ..model import creep as model
 from ..model.creep import AREA_STEP_MAX, LAMBDA_DT_WARN  # bounds of the maths, defined there
-from .block import ICE_LABEL, break_bond
+from .block import ICE_LABEL, break_bond, particle_positions
 
 
 class Creep:
@@ -303,8 +303,7 @@ class Creep:
         tri, _ = self._triangles(ij)
         if not len(tri):
             return
-        import yade._utils as yu         # bulk coordinates of the bodies with a shape, in id order
-        pos = np.column_stack([np.asarray(yu.coordsAndDisplacements(ax)[0])[:n] for ax in (0, 2)])
+        pos = particle_positions(n)[:, [0, 2]]
         if unp is None:
             unp = np.array([b.phys.unp for b in bonds])
         if pen is None:
