@@ -47,6 +47,7 @@ import numpy as np
 import pandas as pd
 
 from engines.model.ice import gravity_vector
+from engines.run import params as P
 
 MARGIN = 0.1     # relative allowance for integration error on the energy budget (module docstring)
 
@@ -58,8 +59,8 @@ def _value(params, name, default=None):
 
 
 def has_water(params):
-    """Water as engines/run/checks.has_water decides it: ``water=1``, or a scene that always has it."""
-    return bool(_value(params, "water", "water_level" in params))
+    """Water as the run decided it (engines.run.params.has_water), from a manifest's parameters."""
+    return P.has_water({k: _value(params, k) for k in params})
 
 
 def judge_box(pos, radius, params, L):

@@ -7,22 +7,12 @@ these are the checks between parameters, and against the machine.
 import math
 
 from ..model import calibration, lattice
-from .params import ParamError
+from .params import ParamError, has_creep, has_water
 
 BYTES_PER_PARTICLE = {2: 24e3, 3: 48e3}   # peak memory per particle, bonds included [B]
 BYTES_BASE = 150e6             # YADE, numpy and scipy loaded [B]
 # (measured with /usr/bin/time on block.py, t_end=1e-3: 2D 11,500 / 23,000 particles 390 / 639 MB,
 #  3D 11,040 particles 627 MB; the constants round those slopes up)
-
-
-def has_creep(vals):
-    """A scene has creep if it says so (``creep=1``) or always has it (lists the CREEP group only)."""
-    return bool(vals.get("creep", "A" in vals))
-
-
-def has_water(vals):
-    """A scene has water if it says so (``water=1``) or always has it (lists the WATER group only)."""
-    return bool(vals.get("water", "water_level" in vals))
 
 
 def memory_available():

@@ -91,14 +91,11 @@ def _fmt(x):
 
 
 
-def write_json(path, obj, indent=1, durable=False):
+def write_json(path, obj):
     """Replace ``path`` by ``obj`` as JSON atomically (a temporary file, then a rename)."""
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        json.dump(obj, f, indent=indent, default=json_default)
-        if durable:
-            f.flush()
-            os.fsync(f.fileno())
+        json.dump(obj, f, indent=1, default=json_default)
     os.replace(tmp, path)
 
 

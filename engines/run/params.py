@@ -335,3 +335,13 @@ CREEP = ["A", "A_phys", "creep_mode", "melt_period", "refreeze_rate", "melt", "m
 WATER = ["water_level", "rho_w", "drag_cd", "air_drag", "water_period"]
 SLOPE = ["bed_length", "anchor_top", "anchor_fraction", "anchor_count", "anchors", "anchor_friction",
          "overburden", "surge_speed"]
+
+
+def has_creep(vals):
+    """A scene has creep if it says so (``creep=1``) or always has it (lists the CREEP group only)."""
+    return bool(vals.get("creep", "A" in vals))
+
+
+def has_water(vals):
+    """A scene has water if it says so (``water=1``) or always has it (lists the WATER group only)."""
+    return bool(vals.get("water", "water_level" in vals))

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..model import ice, lattice, material
 from . import checks
+from .params import has_water
 
 DT_DIGITS = 3                  # significant digits kept of the automatic dt (rounded down)
 
@@ -67,7 +68,7 @@ class Setup:
         pos = self.packing.pos
         lo, hi = pos.min(0), pos.max(0)
         L = float(np.max(hi - lo)) + self.packing.a
-        free = v["floor"] == "none" and not checks.has_water(v)
+        free = v["floor"] == "none" and not has_water(v)
         fall = 0.5 * v["g"] * v["t_end"] ** 2 if free else 0.0
         m = 5.0 * L
         x0 = float(lo[0])

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from ..model.water import buoyancy_drag, submerged_fraction
+from ..model.water import buoyancy_drag
 
 
 class Water:
@@ -44,9 +44,6 @@ class Water:
         self.x_prev = None
         self.t_prev = None
         self.passes, self.wall, self.sent = 0, 0.0, 0
-
-    def submerged_fraction(self, z):
-        return submerged_fraction(z, self.level, self.r)
 
     def forces(self, pos, vel):
         return buoyancy_drag(pos, vel, self.level, self.r, self.V, self.area, self.rho_w, self.g, self.up, self.cd,
