@@ -23,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import fragments, powerlaw_fit  # noqa: E402
-from analysis.run_folder import RunFolder, RunFolderError, read_snapshot, split_argv  # noqa: E402
+from analysis.run_folder import RunFolder, RunFolderError, as_argument, read_snapshot, split_argv  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -214,7 +214,7 @@ def check_runs(paths):
     runs = []
     for path in paths:
         run = RunFolder(path)
-        try:
+        with as_argument("RUN"):
             if not run.has_summary():
                 raise RunFolderError(f"{path} has no summary.json (run not complete)")
             run.require_complete()
@@ -224,8 +224,6 @@ def check_runs(paths):
             missing = [k for k in CALVING_PARAMS if k not in run.params]
             if missing:
                 raise RunFolderError(f"run {path} is not a calving run (no parameter {missing[0]})")
-        except RunFolderError as e:
-            raise params.ParamError("RUN", str(e)) from None
         runs.append(run)
     return runs
 

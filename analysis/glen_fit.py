@@ -18,7 +18,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import RunFolder, RunFolderError, split_argv  # noqa: E402
+from analysis.run_folder import RunFolder, RunFolderError, as_argument, split_argv  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -99,10 +99,8 @@ def main(argv):
         opts, _ = params.parse(PARAMS, words)
         if not dirs:
             raise params.ParamError("RUN_DIR", "give at least one glen_creep run folder")
-        try:
+        with as_argument("RUN_DIR"):
             rows = load_runs(dirs)
-        except RunFolderError as e:
-            raise params.ParamError("RUN_DIR", str(e)) from None
         if opts["calibrate"] and any(r["mode"] != "raw" for r in rows):
             raise params.ParamError("calibrate", "needs runs with creep_mode=raw")
     except params.ParamError as e:

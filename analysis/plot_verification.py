@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import RunFolder, RunFolderError, split_argv  # noqa: E402
+from analysis.run_folder import RunFolder, as_argument, split_argv  # noqa: E402
 from engines.run import params  # noqa: E402
 
 RUNS = ("pull", "static", "cantilever", "vibration")
@@ -115,11 +115,9 @@ def main(argv):
         if len(pos) != 1:
             raise params.ParamError("VERIFY_DIR", "give one folder holding " + ", ".join(RUNS))
         for name in RUNS:
-            try:
+            with as_argument("VERIFY_DIR"):
                 r = RunFolder(os.path.join(pos[0], name)).require_complete()
                 r.summary, r.timeseries
-            except RunFolderError as e:
-                raise params.ParamError("VERIFY_DIR", str(e)) from None
     except params.ParamError as e:
         params.fail(e)
     plot(pos[0], opts["fig"])

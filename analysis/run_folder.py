@@ -21,10 +21,13 @@ from __future__ import annotations
 
 import json
 import os
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+
+from engines.run.params import ParamError
 
 PARTICLE_COLUMNS = ("id", "x", "y", "z", "radius", "mass", "vx", "vy", "vz")
 BOND_COLUMNS = ("id1", "id2")
@@ -32,6 +35,16 @@ BOND_COLUMNS = ("id1", "id2")
 
 class RunFolderError(ValueError):
     """A run folder (or one of its files) is missing, unreadable or not as required."""
+
+
+@contextmanager
+def as_argument(name):
+    """Inside the block, a RunFolderError becomes the ParamError of the command-line argument
+    ``name`` that gave the folder (a script's main reports it in one line, exit 2)."""
+    try:
+        yield
+    except RunFolderError as e:
+        raise ParamError(name, str(e)) from None
 
 
 def split_argv(argv):

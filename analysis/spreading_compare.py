@@ -46,7 +46,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
-from analysis.run_folder import RunFolder, RunFolderError  # noqa: E402
+from analysis.run_folder import RunFolder, RunFolderError, as_argument  # noqa: E402
 from engines.model.constants import SECONDS_PER_YEAR  # noqa: E402
 from engines.run import params  # noqa: E402
 
@@ -336,10 +336,8 @@ def main(argv=None):
         kw, _ = params.parse(PARAMS, argv)
         if not kw["run"]:
             raise params.ParamError("run", "missing (run=RUN_DIR of spreading.py)")
-        try:
+        with as_argument("run"):
             run = load_run(kw["run"])
-        except RunFolderError as e:
-            raise params.ParamError("run", str(e)) from None
         if not run["snaps"]:
             raise params.ParamError("run", f"{kw['run']} has no snapshots")
     except params.ParamError as e:
