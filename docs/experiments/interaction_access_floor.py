@@ -64,7 +64,12 @@ def main(argv):
         for i in O.interactions.all():
             pass
 
+    import yade._utils as yu
     print(f"{setup.packing.n} particles, {nb} bonds, {O.interactions.countReal()} real interactions")
+    # what YADE offers besides iterating: the container's methods and the C++ helpers of yade._utils
+    # (per-body or global sums: none returns per-interaction forces, moments or rest overlaps)
+    print("O.interactions:", ", ".join(n for n in dir(O.interactions) if not n.startswith("_")))
+    print("yade._utils:", ", ".join(n for n in dir(yu) if not n.startswith("_")))
     print("| loop over O.interactions | µs per bond (median of 7) |")
     print("|---|---|")
     for name, f in (("iterate only", loop_nothing), ("O.interactions.all()", all_list),
