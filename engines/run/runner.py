@@ -69,6 +69,8 @@ class Runner:
         self.resumed = False        # set when resuming from a checkpoint
         self.e_bound = math.inf     # the guard's kinetic-energy bound, set when the loop starts
         self._ts_cols = None
+        self._ts_file = None        # timeseries.csv, open for appending while the loop runs
+        self.wall_records = 0.0     # wall time spent in records and snapshots [s] (make bench)
         self.snap_index = 0
         self.next_snap = 0
         self.rows = 0
@@ -148,24 +150,39 @@ class Runner:
         return result
 
     def _bond_scan(self):
-        bonds = []
-        contacts = 0
-        worst = 0.0
-        n = len(self.ids)
+        # one pass reading five fields of each real interaction (about 3.7 us), the rest in numpy
+        rows = []
+        add = rows.append
         for i in self.O.interactions:
-            if not i.isReal:
-                continue
-            contacts += 1
-            pen = i.geom.penetrationDepth - i.phys.unp
-            if i.id1 < n and i.id2 < n:
-                if not i.phys.cohesionBroken:
-                    bonds.append((i.id1, i.id2))
-                r = min(self.radius[i.id1], self.radius[i.id2])
-            else:
-                r = self.radius[i.id1] if i.id1 < n else self.radius[i.id2]
-            if pen / r > worst:
-                worst = pen / r
-        return np.array(bonds, dtype=np.int64).reshape(-1, 2), contacts, worst
+            if i.isReal:
+                ph = i.phys
+                add((i.id1, i.id2, i.geom.penetrationDepth - ph.unp, ph.cohesionBroken))
+        contacts = len(rows)
+        if not contacts:
+            return np.zeros((0, 2), dtype=np.int64), 0, 0.0
+        ij = np.array([(r[0], r[1]) for r in rows], dtype=np.int64)
+        pen = np.array([r[2] for r in rows], dtype=float)
+        broken = np.array([r[3] for r in rows], dtype=bool)
+        n = len(self.ids)
+        ice = ij < n
+        both = ice[:, 0] & ice[:, 1]
+        bonds = ij[both & ~broken]
+        # the radius of an ice-ice pair is the smaller one, of an ice-wall pair the particle's
+        r = np.where(ice, self.radius[np.where(ice, ij, 0)], np.inf).min(axis=1)
+        ratio = pen / r
+        ratio = ratio[~np.isnan(ratio)]          # (a NaN never counted as the largest)
+        worst = max(0.0, float(ratio.max())) if len(ratio) else 0.0
+        return bonds, contacts, worst
+
+    def fragments(self, bonds):
+        """Connected components of the intact-bond graph (engines/model/graph.py), recounted
+        only when the bonds changed since the last record."""
+        cached = getattr(self, "_frag", None)
+        if cached is not None and np.array_equal(cached[0], bonds):
+            return cached[1]
+        nfrag = len(components(len(self.ids), bonds)[1])
+        self._frag = (bonds, nfrag)
+        return nfrag
 
     # ------------------------------------------------------------ outputs
     def record(self):
@@ -175,7 +192,7 @@ class Runner:
         el = float(self.law.elasticEnergy())
         ep = self.epot(pos)
         bonds, contacts, worst = self.bond_scan()
-        nfrag = len(components(len(self.ids), bonds)[1])
+        nfrag = self.fragments(bonds)
         row = {"t": float(O.time), "step": int(O.iter), "Ekin": ek, "Eel": el, "Epot": ep,
                "Etot": ek + el + ep, "bonds": len(bonds), "contacts": contacts, "fragments": int(nfrag),
                "max_overlap": worst}
@@ -184,17 +201,24 @@ class Runner:
         check_record(row, worst, O.time)
         # also between the check_every checks: a short spike is caught here
         check_energy(ek, self.e_bound, O.time, f"record at step {O.iter}", self.dt)
-        path = os.path.join(self.out, "timeseries.csv")
         if self._ts_cols is None:
             self._ts_cols = list(row)
             if not self.resumed:
-                with open(path, "w") as f:
+                with open(os.path.join(self.out, "timeseries.csv"), "w") as f:
                     f.write(",".join(self._ts_cols) + "\n")
-        with open(path, "a") as f:
-            f.write(",".join(fmt(row[c]) for c in self._ts_cols) + "\n")
+        f = self._ts_file
+        if f is None:       # kept open between records (opening costs more than a row); flushed each row
+            f = self._ts_file = open(os.path.join(self.out, "timeseries.csv"), "a")
+        f.write(",".join(fmt(row[c]) for c in self._ts_cols) + "\n")
+        f.flush()
         self.rows += 1
         self.last_row = row
         return row
+
+    def close_timeseries(self):
+        if self._ts_file is not None:
+            self._ts_file.close()
+            self._ts_file = None
 
     def snapshot(self):
         O = self.O
@@ -303,12 +327,14 @@ class Runner:
         try:
             while True:
                 t = O.time
+                w = time.perf_counter()
                 if t >= self.next_record - eps:
                     self.record()
                     self.next_record += rec_dt
                 while self.next_snap < len(snaps) and t >= snaps[self.next_snap] - eps:
                     self.snapshot()
                     self.next_snap += 1
+                self.wall_records += time.perf_counter() - w
                 if t >= t_end - eps:
                     break
                 if t >= next_ck - eps:
@@ -330,6 +356,8 @@ class Runner:
             self.status, self.reason = "failed", f"{type(e).__name__} at t={O.time:.6g} s: {e}"
             self.write_manifest()
             raise
+        finally:
+            self.close_timeseries()
         self.checkpoint(engines_state)
         if not self.quiet:
             self.progress(start_wall, start_iter, t_end)

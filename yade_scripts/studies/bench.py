@@ -14,7 +14,8 @@ For each case the scene is built exactly as its script builds it (parameters, bl
 
 Bare and project alternate, so machine noise lands on both.  YADE's engine timers
 (``O.timingEnabled``) give each engine's time in the project runs; what is left of the wall time
-is the runner's own ("runner": stepping from Python, checks, records, files).  Writes ``out``/bench.csv
+is the runner's own: "records" (timeseries rows, the bond scan, snapshots) and "runner" (stepping
+from Python, stability checks, progress).  Writes ``out``/bench.csv
 (one row per run) and prints a markdown table: the median ratio project/bare with its min-max
 range, the median cost per particle-step, and the shares.
 """
@@ -98,6 +99,7 @@ def project(mod, name, words, n, tmp):
     O.timingEnabled = False
     # the creep pass's cost per bond and pass [s], the figure of issue 18's goal (bonds at the start)
     per_bond = shares["creep"] / (calls["creep"] * run.info["bonds_initial"]) if calls.get("creep") else None
+    shares["records"] = run.wall_records      # timeseries rows and snapshots (the bond scan, files)
     return wall, O.iter - it0, shares, per_bond, sim
 
 
@@ -133,7 +135,7 @@ def main(argv):
             ratios.append(r)
             bare_us.append(1e6 * tb / (n * npart))
             runner = tp - sum(shares.values())
-            shares = {**shares, "runner": runner}       # Python stepping, checks, records, files
+            shares = {**shares, "runner": runner}       # Python stepping, checks, progress
             shares_all.append({kk: v / tp for kk, v in shares.items()})
             rows.append([label, k, npart, n, steps, tb, tp, r, 1e6 * per_bond if per_bond is not None else ""]
                         + [f"{kk}={v / tp:.4f}" for kk, v in shares.items()])
@@ -154,7 +156,7 @@ def main(argv):
             f.write(",".join(str(x) for x in r[:9]) + "," + ";".join(r[9:]) + "\n")
     print(f"| case | particles | project / bare (median, min-max of {repeat}) | bare µs/particle-step | "
           "stock engines' share | Python engines and runner | creep µs per bond and pass |")
-    print("|---|---|---|---|---|---|---|")  # runner: Python stepping, checks, records and files
+    print("|---|---|---|---|---|---|---|")  # records: rows and snapshots; runner: Python stepping, checks
     for t in table:
         print(f"| {t[0]} | {t[1]} | {t[2]:.2f} ({t[3]:.2f}-{t[4]:.2f}) | {t[5]:.3f} | {t[7]:.0f} % | {t[6]} | {t[8]} |")
     return 0
