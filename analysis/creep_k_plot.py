@@ -2,9 +2,11 @@
 
     /usr/bin/python3 analysis/creep_k_plot.py out=TABLE.csv fig=FIG.png RUN_DIR ...
 
-Each RUN_DIR is a complete glen_creep output.  The run with the smallest K is the
-reference; the error of each run is its Glen effective strain rate relative to the
-reference's, with the reference's standard error shown as the noise floor.  The
+Each RUN_DIR is a complete glen_creep output, at a fixed melt period K (``melt_lambda_dt=0``) or
+with the adaptive one (``melt_lambda_dt`` = theta > 0; its K is the mean, steps / passes).  The
+fixed run with the smallest K is the reference; the error of each run is its Glen effective
+strain rate relative to the reference's, with the reference's standard error shown as the noise
+floor.  The
 creep engine's own cost is the wall time per pass times the passes, also given as a
 fraction of the run's wall time.  Prints a markdown table; ``out`` writes it as CSV,
 ``fig`` draws it.  Bad arguments: one line naming the parameter, exit 2.
@@ -23,7 +25,7 @@ PARAMS = {
     "fig": params.Param("fig", str, "", "-", "figure: error against K and against wall time (empty: not drawn)",
                         "choice"),
 }
-COLUMNS = ["K", "max_lambda_dt", "rate", "err", "rel_error", "wall_s", "engine_fraction"]
+COLUMNS = ["K", "theta", "max_lambda_dt", "rate", "err", "rel_error", "wall_s", "engine_fraction"]
 
 
 def load_rows(dirs):
@@ -35,13 +37,18 @@ def load_rows(dirs):
         m, s = run.manifest, run.summary
         try:
             K = run.params["melt_period"]
-            rows.append({"K": K, "rate": s["eps_e_rate_per_s"],
+            theta = run.params.get("melt_lambda_dt", 0.0) or 0.0
+            passes = s.get("creep_passes", m["steps"] // K)
+            rows.append({"K": K if not theta else m["steps"] / max(1, passes), "theta": theta,
+                         "rate": s["eps_e_rate_per_s"],
                          "err": s["eps_e_rate_err"], "wall_s": m["wall_s"], "steps": m["steps"],
                          "max_lambda_dt": s["max_lambda_dt"], "pass_s": s["creep_pass_wall_s"],
-                         "passes": m["steps"] // K})
+                         "passes": passes})
         except KeyError as e:
             raise RunFolderError(f"run {d} is not a glen_creep run (no {e.args[0]!r})") from None
-    rows.sort(key=lambda r: r["K"])
+    rows.sort(key=lambda r: (r["theta"] > 0, r["theta"], r["K"]))
+    if rows[0]["theta"] > 0:
+        raise RunFolderError("the runs include no fixed-K run (melt_lambda_dt=0) to be the reference")
     ref = rows[0]
     for r in rows:
         r["rel_error"] = r["rate"] / ref["rate"] - 1.0
@@ -62,7 +69,8 @@ def table(rows):
     lines = ["| K | max lambda K dt | strain rate (1/s) | error vs K=%d | wall (s) | creep engine share |" % ref["K"],
              "|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['K']} | {r['max_lambda_dt']:.3f} | {r['rate']:.3e} ± {r['err']:.1e} | "
+        k = f"{r['K']}" if not r["theta"] else f"adaptive, theta = {r['theta']:g} (mean K {r['K']:.0f})"
+        lines.append(f"| {k} | {r['max_lambda_dt']:.3f} | {r['rate']:.3e} ± {r['err']:.1e} | "
                      f"{100 * r['rel_error']:+.1f} % | {r['wall_s']:.1f} | {100 * r['engine_fraction']:.0f} % |")
     return "\n".join(lines)
 
@@ -73,18 +81,24 @@ def plot(rows, path):
     import matplotlib.pyplot as plt
     ref = rows[0]
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    K = np.array([r["K"] for r in rows])
-    e = np.abs([r["rel_error"] for r in rows])
-    w = np.array([r["wall_s"] for r in rows])
     noise = ref["err"] / ref["rate"]
-    ax[0].loglog(K[1:], e[1:], "o-")
+    fixed = [r for r in rows[1:] if not r["theta"]]
+    adapt = [r for r in rows if r["theta"]]
+    for group, style, label in ((fixed, "o-", "fixed K"), (adapt, "s--", "adaptive K (theta)")):
+        if not group:
+            continue
+        K = np.array([r["K"] for r in group])
+        e = np.abs([r["rel_error"] for r in group])
+        w = np.array([r["wall_s"] for r in group])
+        ax[0].loglog(K, e, style, label=label)
+        ax[1].loglog(w, e, style, label=label)
+        for r, x, y in zip(group, w, e):
+            ax[1].annotate(f"K={r['K']}" if not r["theta"] else f"θ={r['theta']:g}", (x, y), fontsize=7,
+                           xytext=(3, 3), textcoords="offset points")
     ax[0].axhline(noise, color="0.5", ls=":", label="noise of the reference")
-    ax[0].set_xlabel("melt period K (steps)")
+    ax[0].set_xlabel("melt period K (steps; adaptive: mean)")
     ax[0].set_ylabel("|strain-rate error| vs K = %d" % ref["K"])
     ax[0].legend(fontsize=8)
-    ax[1].loglog(w[1:], e[1:], "o-")
-    for k, x, y in zip(K[1:], w[1:], e[1:]):
-        ax[1].annotate(f"K={k}", (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax[1].axhline(noise, color="0.5", ls=":")
     ax[1].set_xlabel("wall time (s)")
     ax[1].set_ylabel("|strain-rate error|")

@@ -225,27 +225,37 @@ def creep_k(R):
     if not rows:
         return None
     k_def = P.REGISTRY["melt_period"].default
+    th_def = 0.05           # glen_creep's and spreading's melt_lambda_dt (yade_scripts/glen_creep.py, spreading.py)
     path = "creep_k/k_study.csv"
-    tab, base_wall, at_def = [], None, None
+    tab, base_wall, at_def, at_th = [], None, None, None
     for r in rows:
-        k = int(num(r, "K", path))
+        theta = float(r.get("theta") or 0.0)
+        k = num(r, "K", path)
         rate, err = num(r, "rate", path), num(r, "err", path)
         wall = num(r, "wall_s", path)
-        if k == 1:
+        if not theta and k == 1:
             base_wall = wall
-        if k == k_def:
+        if not theta and k == k_def:
             at_def = (num(r, "rel_error", path), err / rate, wall)
-        tab.append([k, f"{rate:.3e} ± {err:.1e}", pct(num(r, "rel_error", path)), f"{wall:.1f}",
+        if theta == th_def:
+            at_th = (num(r, "rel_error", path), k, wall)
+        label = f"{int(k)}" if not theta else f"adaptive θ = {theta:g} (mean {k:.0f})"
+        tab.append([label, f"{rate:.3e} ± {err:.1e}", pct(num(r, "rel_error", path)), f"{wall:.1f}",
                     f"{100 * num(r, 'engine_fraction', path):.0f} %", f"{num(r, 'max_lambda_dt', path):.3f}"])
     md = ["## Melt period K (`make creep-k`)", "",
           "2D creep test at the sweep's largest λ; strain rate relative to K = 1 "
-          f"(default K = {k_def}, `melt_period`).", "",
+          f"(default K = {k_def}, `melt_period`; adaptive rows: `melt_lambda_dt` = θ, the period set each pass so "
+          f"that the melt-weighted λ K Δt is θ; glen_creep and spreading use θ = {th_def:g}).", "",
           table(["K", "strain rate (1/s)", "error vs K = 1", "wall (s)", "creep engine share", "max λKΔt"], tab), ""]
     head = "–"
     if at_def:
         head = f"K = {k_def}: {pct(at_def[0])} vs K = 1 (noise ±{100 * at_def[1]:.0f} %)"
         if base_wall:
             head += f", {base_wall / at_def[2]:.1f}× cheaper"
+    if at_th:
+        head += f"; adaptive θ = {th_def:g}: {pct(at_th[0])} (mean K {at_th[1]:.0f})"
+        if base_wall:
+            head += f", {base_wall / at_th[2]:.1f}× cheaper"
     md.append(f"Runs: `runs/creep_k/` ({R.state('creep_k')}; revision {R.revs('creep_k')}). Wall times are "
               "those of the machine that ran them.")
     return "\n".join(md), [["creep: melt period", head, "–", R.state("creep_k")]]

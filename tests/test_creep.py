@@ -41,9 +41,10 @@ def test_glen_law_fast(scene_runner, dim):
         lat = rates["eps_xx"]["rate_per_s"] + (rates["eps_yy"]["rate_per_s"] if dim == 3 else 0.0)
         assert lat == pytest.approx(-rates["eps_zz"]["rate_per_s"], rel=0.15)
         # the sample creeps without falling apart: melted bonds refreeze at once (relax mode);
-        # at the largest stress a few bonds under the loaded top reach eps_c and fracture
+        # at the largest stress a few bonds under the loaded top reach eps_c and fracture (2D,
+        # 3e5 Pa: 2-3 of 797 in the second half, std 1.5 with a fixed K, 2.3 with the adaptive one)
         assert s["bonds_mean_second_half"] >= 0.99 * s["bonds_initial"]
-        assert s["bonds_std_second_half"] <= 0.002 * s["bonds_initial"]
+        assert s["bonds_std_second_half"] <= 0.005 * s["bonds_initial"]
         ts = pd.read_csv(os.path.join(d, "timeseries.csv"))
         assert (ts["fragments"] <= 2).all()
 

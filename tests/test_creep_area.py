@@ -94,3 +94,39 @@ def test_area_preserving_shear_is_left_alone():
     new = creep.keep_area(ij, unp.copy(), np.arange(len(ij)), creep.bonded_triangles(ij, len(pos)), A, len(pos), A0)
     assert np.allclose(new, unp, atol=1e-12)
     assert not np.allclose(L, A, atol=1e-3)      # (the shear did change the lengths)
+
+
+# --- relax_volume=isotropic: the area restored through every bond of the touched particles ------
+
+def test_isotropic_rule_undoes_a_uniform_scaling_from_one_melted_bond():
+    """One melted bond at the centre touches particles 0 and 1; the bonds of those two particles
+    are all scaled, so the centre particle's six triangles get the lattice area back exactly."""
+    pos, ij = patch()
+    tri = creep.bonded_triangles(ij, len(pos))
+    unp = np.full(len(ij), A - 0.9 * A)          # rest lengths 0.9 a: area ratio 0.81 everywhere
+    new = creep.keep_area_isotropic(ij, unp.copy(), np.array([0]), tri, A, len(pos), A0)
+    L = A - new
+    ratio0 = creep.area_ratios(tri, L, len(pos), A0)[0]
+    assert 0.85 < ratio0 < 1.0                    # the centre's defect shrinks (its rim is untouched)
+    # a bond between two touched particles is scaled by 1/0.9: back to a
+    k01 = [k for k, (i, j) in enumerate(ij.tolist()) if (i, j) == (0, 1)][0]
+    assert L[k01] == pytest.approx(A, rel=1e-12)
+    # bonds of untouched particles only keep their length
+    far = [k for k, (i, j) in enumerate(ij.tolist()) if 0 not in (i, j) and 1 not in (i, j)]
+    assert np.allclose(L[far], 0.9 * A, rtol=1e-12)
+
+
+def test_isotropic_rule_adds_no_shear_and_leaves_areas_alone():
+    """An area-preserving shear of the rest lengths: nothing to restore, nothing changes; and a
+    uniform scaling of a patch whose particles are all touched is undone on every bond."""
+    pos, ij = patch()
+    tri = creep.bonded_triangles(ij, len(pos))
+    F = np.array([[1.0, 0.1], [0.0, 1.0]])
+    p = pos @ F.T
+    unp = A - np.linalg.norm(p[ij[:, 1]] - p[ij[:, 0]], axis=1)
+    new = creep.keep_area_isotropic(ij, unp.copy(), np.arange(len(ij)), tri, A, len(pos), A0)
+    assert np.allclose(new, unp, atol=1e-12)
+    unp = np.full(len(ij), A - 0.95 * A)
+    L = A - creep.keep_area_isotropic(ij, unp.copy(), np.arange(len(ij)), tri, A, len(pos), A0)
+    # the rim particles have 3 triangles, the centre 6, all at ratio 0.95^2: every bond back to a
+    assert np.allclose(L, A, rtol=1e-12)

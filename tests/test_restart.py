@@ -109,3 +109,22 @@ def test_restart_needs_no_manifest_info(tmp_path, reference):
     assert r.rc == -signal.SIGKILL
     assert r.manifest["status"] == "running"
     resume_and_compare(out, reference)
+
+
+def test_adaptive_melt_period_resumes_bit_identically(tmp_path):
+    """With the adaptive creep period (melt_lambda_dt > 0) the period in force, kept by the saved
+    PyRunner and the engine's checkpoint state, comes back with a restart: same bytes."""
+    words = [w for w in WORDS if not w.startswith("water")] + ["melt_lambda_dt=0.05", "melt_period=200",
+                                                                "A=5e-18"]
+    ref = run_scene("block", tmp_path / "full", *words)
+    assert ref.rc == 0, ref.stderr
+    periods = ref.read("timeseries.csv").decode().splitlines()
+    col = periods[0].split(",").index("melt_period")
+    assert len({ln.split(",")[col] for ln in periods[1:]}) > 2      # the period did change during the run
+    out = tmp_path / "run"
+    r = run_scene("block", out, *words, env={"GLACIER_KILL_AT": "committed:3"})
+    assert r.rc == -signal.SIGKILL, r.stderr
+    r = run_scene("block", out, *words, "restart=1")
+    assert r.rc == 0, r.stderr
+    for f in OUTPUTS:
+        assert r.read(f) == ref.read(f), f

@@ -26,8 +26,10 @@ from engines.model import strain  # noqa: E402
 from engines.run import params, scene  # noqa: E402
 from engines.yade import creep, loading  # noqa: E402
 
-TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress"],
-                      Lx=16.0, Lz=16.0, Ly=8.0, floor="frictionless", g=0.0, t_end=20.0, A=2e-20)
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress"]
+                      + ["relax_volume", "relax_break_stretch", "relax_flip"],
+                      Lx=16.0, Lz=16.0, Ly=8.0, floor="frictionless", g=0.0, t_end=20.0, A=2e-20,
+                      melt_period=500, melt_lambda_dt=0.05)
 
 
 def strains(sim):
@@ -113,7 +115,7 @@ def summarize(sim):
                      strain_final=float(ts["eps_zz"].iloc[-1]), elastic_strain=s / v["E"],
                      bonds_mean_second_half=float(b[half].mean()), bonds_std_second_half=float(b[half].std()),
                      bonds_initial=r.info["bonds_initial"], melted=cr.melted, refrozen=cr.refrozen,
-                     creep_pass_wall_s=cr.wall / max(1, cr.passes), max_lambda_dt=cr.max_lam_dt, t_phys_end_s=float(ts["t_phys"].iloc[-1]))
+                     creep_pass_wall_s=cr.wall / max(1, cr.passes), creep_passes=cr.passes, max_lambda_dt=cr.max_lam_dt, t_phys_end_s=float(ts["t_phys"].iloc[-1]))
 
 
 if __name__ == "__main__":

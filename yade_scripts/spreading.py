@@ -28,7 +28,7 @@ from engines.yade import creep  # noqa: E402
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP
                       + ["relax_volume", "relax_break_stretch", "relax_flip", "out_years"],
                       Lx=30.0, Lz=30.0, Ly=10.0, floor="frictionless", A=2.4e-19, t_end=2209.0,
-                      damp_gravity=True, a=3.0, eps_c=0.05, melt_period=15, refreeze_rate=1.0,
+                      damp_gravity=True, a=3.0, eps_c=0.05, melt_period=500, melt_lambda_dt=0.05, refreeze_rate=1.0,
                       relax_volume="area", relax_break_stretch=0.0, relax_flip=0.05, local_damping=0.3)
 
 

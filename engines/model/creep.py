@@ -162,6 +162,24 @@ def area_ratios(tri, L, n, a0, ref=None):
     return np.maximum(ratio, RATIO_MIN)
 
 
+def melt_weighted_rate(lam):
+    """sum(lam^2) / sum(lam) [1/s]: the melt rate of the bonds the melting events come from.  A pass
+    every Dt melts a bond at most once, so it under-counts the events by about this rate times Dt/2
+    (for lam Dt << 1: 1 - exp(-x) = x - x^2/2), whatever a few extreme bonds do; 0 without melting."""
+    lam = np.asarray(lam, dtype=float)
+    tot = float(lam.sum())
+    return float((lam * lam).sum()) / tot if tot > 0 else 0.0
+
+
+def next_period(K, K_max, lam_w, dt_step, theta):
+    """The pass period [steps] after a pass at period ``K`` whose melt-weighted rate
+    (melt_weighted_rate) was ``lam_w`` [1/s], for ``melt_lambda_dt`` = theta > 0: the K at which
+    lam_w K dt_step = theta, rounded down, at most 2K (a rate that grows after a quiet start is
+    caught within a few passes) and within [1, K_max].  ``dt_step``: YADE's time step [s]."""
+    want = K_max if lam_w <= 0 else math.floor(theta / (lam_w * dt_step))
+    return int(max(1, min(K_max, 2 * K, want)))
+
+
 def keep_area(ij, unp_new, hit, tri, rest_ref, n, a0, ref=None, step_max=None):
     """Rest overlaps [m] with the area kept (``relax_volume=area``, 2D): each melted bond
     (i, j) in ``hit`` has its rest length L0 = rest_ref - unp scaled by (r_i r_j)^(-1/4), r the
@@ -177,6 +195,26 @@ def keep_area(ij, unp_new, hit, tri, rest_ref, n, a0, ref=None, step_max=None):
     f[hit] = (ratio[ij[hit, 0]] * ratio[ij[hit, 1]]) ** -0.25
     if step_max is not None:
         f[hit] = np.clip(f[hit], 1.0 - step_max, 1.0 + step_max)
+    return rest_ref - L * f
+
+
+def keep_area_isotropic(ij, unp_new, hit, tri, rest_ref, n, a0, ref=None):
+    """Rest overlaps [m] with the area kept isotropically (``relax_volume=isotropic``, 2D): the
+    finite-strain form of the linear trace removal.  Every particle at an end of a melted bond in
+    ``hit`` has its rest-area ratio r (area_ratios over the triangles ``tri``, after the melted
+    bonds took their new rest lengths) restored by scaling the rest length L0 = rest_ref - unp of
+    every bond (i, j) with such an end by (r_i r_j)^(-1/4): a uniform scaling of a patch by
+    r^(-1/2) restores its area and adds no deviatoric strain (the linear rule removes the trace
+    from all of a particle's bonds for the same reason).  No bound on the step."""
+    if not len(tri) or not len(hit):
+        return unp_new
+    ij = np.asarray(ij)
+    L = rest_ref - unp_new
+    ratio = area_ratios(tri, L, n, a0, ref)
+    touched = np.zeros(n, bool)
+    touched[ij[hit].ravel()] = True
+    r = np.where(touched, ratio, 1.0)
+    f = (r[ij[:, 0]] * r[ij[:, 1]]) ** -0.25
     return rest_ref - L * f
 
 

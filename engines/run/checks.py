@@ -61,8 +61,8 @@ def check_consistency(vals):
 def check_creep(vals):
     """Creep options that do not go together, and a calibrated mode without its constant."""
     dim = vals["dim"]
-    if vals.get("relax_volume", "linear") == "area" and dim != 2:
-        raise ParamError("relax_volume", "area is implemented for 2D (dim=2) only")
+    if vals.get("relax_volume", "linear") in ("area", "isotropic") and dim != 2:
+        raise ParamError("relax_volume", f"{vals['relax_volume']} is implemented for 2D (dim=2) only")
     if vals.get("relax_flip", 0.0) > 0 and (dim != 2 or vals["melt_mode"] != "relax"):
         raise ParamError("relax_flip", "flips are implemented for 2D (dim=2) relax mode only")
     if vals["creep_mode"] == "calibrated" and calibration.creep_constant(dim) is None:

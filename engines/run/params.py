@@ -269,8 +269,12 @@ P("A_phys", float, 2.4e-24, "Pa^-3 s^-1", "rate factor of real ice, for physical
   "Cuffey & Paterson 2010, ice at 0 C", lo=0, hi=1e-10, lo_open=True)
 P("creep_mode", str, "calibrated", "-", "calibrated: A is the measured Glen A; raw: lambda = 2 A E^2 U/V as written",
   "choice", choices=("calibrated", "raw"))
-P("melt_period", int, 20, "steps", "K: steps between melt/refreeze passes", "creep K study (make creep-k, report/results.md)",
+P("melt_period", int, 20, "steps", "K: steps between melt/refreeze passes (with melt_lambda_dt > 0: the longest)", "creep K study (make creep-k, report/results.md)",
   lo=1, hi=100000)
+P("melt_lambda_dt", float, 0.0, "-", "theta: > 0: after each pass the period is set so that the melt-weighted rate "
+  "sum(lambda^2)/sum(lambda) times the time between passes is theta (1 <= K <= melt_period, growing at most 2x "
+  "a pass; melting is then under-counted by about theta/2); 0: K = melt_period, fixed",
+  "choice, measured by the creep K study (make creep-k, adaptive rows)", lo=0, hi=0.5)
 P("refreeze_rate", float, 0.01, "1/s", "lambda_f: rate at which touching unbonded pairs refreeze", "choice "
   "(slow against a 10-20 s calving event; test_refreezing_rate checks the rate)", lo=0, hi=1e6)
 P("melt_mode", str, "relax", "-", "relax: a melted bond refreezes at once, releasing its deviatoric strain; "
@@ -283,8 +287,9 @@ P("relax_flip", float, 0.0, "rad", "relax mode (2D): a bond whose two triangles'
   "without losing the bond; 0 = never)", "choice (spreading: tried for Fig. 4's order-1 strain, docs/notebook.md)",
   lo=0, hi=1.0)
 P("relax_volume", str, "linear", "-", "relax mode: the volumetric strain kept by linear trace removal (small "
-  "strain) or by each particle's bonded-triangle rest area (area; 2D, finite strain)",
-  "choice (spreading: Fig. 4 strains of order 1)", choices=("linear", "area"))
+  "strain), by each particle's bonded-triangle rest area through the melted bonds (area; 2D, finite strain), or "
+  "by that area restored through all bonds of the melted bonds' particles alike (isotropic; 2D, finite strain)",
+  "choice (spreading: Fig. 4 strains of order 1; make finite-strain)", choices=("linear", "area", "isotropic"))
 P("melt", bool, True, "-", "melting on (off: refreezing only)", "choice")
 P("creep_fracture", str, "pass", "-", "with creep: pass = bonds yield at their strength and the creep pass "
   "breaks them (a broken crept bond keeps its rest overlap: no repulsion kick); law = YADE's fragile bonds",
@@ -331,7 +336,7 @@ BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity", "strengt
 ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "friction",
        "contact_damping", "local_damping", "damp_gravity", "prestress", "dashpot"]
 ENV = ["g", "tilt", "floor", "floor_friction", "floor_kn", "floor_ks"]
-CREEP = ["A", "A_phys", "creep_mode", "melt_period", "refreeze_rate", "melt", "melt_mode", "creep_fracture"]
+CREEP = ["A", "A_phys", "creep_mode", "melt_period", "melt_lambda_dt", "refreeze_rate", "melt", "melt_mode", "creep_fracture"]
 WATER = ["water_level", "rho_w", "drag_cd", "air_drag", "water_period"]
 SLOPE = ["bed_length", "anchor_top", "anchor_fraction", "anchor_count", "anchors", "anchor_friction",
          "overburden", "surge_speed"]

@@ -70,12 +70,13 @@ class Creep:
     rest_ref: 2R [m] (a bond's rest length is rest_ref - unp); stiffness: (kn, ks, kr, ktw) of a
     bond [N/m, N/m, N m/rad, N m/rad]; E: Young's modulus [Pa]; V: volume one bond stands for
     [m^3]; A: Glen's A asked for [Pa^-3 s^-1]; c: the lattice constant (A_raw = A / c); K: steps
-    between passes; refreeze_rate [1/s]; the other options as the run parameters melt,
-    melt_mode, relax_volume (volume), relax_break_stretch, creep_fracture, relax_flip."""
+    between passes (with lambda_dt > 0 the longest; the period then adapts, see model.next_period);
+    refreeze_rate [1/s]; the other options as the run parameters melt, melt_mode, relax_volume
+    (volume), relax_break_stretch, creep_fracture, relax_flip, melt_lambda_dt (lambda_dt)."""
     name = "creep"
 
     def __init__(self, O, n, a, dim, rest_ref, stiffness, E, V, A, K, refreeze_rate, c=1.0, melt=True, seed=1,
-                 melt_mode="relax", volume="linear", break_stretch=0.0, fracture="pass", flip=0.0):
+                 melt_mode="relax", volume="linear", break_stretch=0.0, fracture="pass", flip=0.0, lambda_dt=0.0):
         self.O = O
         self.n = n
         self.kn, self.ks, self.kr, self.ktw = stiffness
@@ -85,12 +86,14 @@ class Creep:
         self.A_raw = A / c
         self.E = E
         self.coef = model.creep_coefficient(self.A_raw, E, V)
-        self.K = K
+        self.lambda_dt = lambda_dt      # > 0: the period adapts to lambda_max K dt = this (model.next_period)
+        self.K_max = K
+        self.K = 1 if lambda_dt > 0 else K  # (adaptive: from one step, doubling while the rates are low)
         self.refreeze_rate = refreeze_rate
         self.melt = melt
         self.melt_mode = melt_mode
         self.rest_ref = rest_ref
-        self.volume = volume            # relax: how the volumetric part is kept (linear | area)
+        self.volume = volume            # relax: how the volumetric part is kept (linear | area | isotropic)
         self.break_stretch = break_stretch  # relax: a melted bond resting beyond a(1 + this) breaks (0: never)
         self.exchanged = 0
         self.flip_angle = flip          # relax: Delaunay flip hysteresis [rad] (0: no flips)
@@ -117,6 +120,8 @@ class Creep:
         self.last_max_lam_dt = 0.0
         self.loose = 0             # touching unbonded pairs at the last pass
         self.warned = False
+        self.periods = []          # (t [s], K) at every change of the adaptive period
+        self.last_lam_w_dt = 0.0   # melt-weighted rate times Dt of the last pass (adaptive period)
 
     @classmethod
     def from_sim(cls, sim, **options):
@@ -201,11 +206,15 @@ class Creep:
             lam = model.melt_rates(energy, self.coef)
             self.last_max_lam_dt = float(lam.max() * dt)
             self.max_lam_dt = max(self.max_lam_dt, self.last_max_lam_dt)
-            if self.last_max_lam_dt > LAMBDA_DT_WARN and not self.warned:
+            # fixed K: the largest bond's lambda Dt; adaptive K: the melt-weighted one (a few extreme
+            # bonds set no period, see model.melt_weighted_rate)
+            coarse = (model.melt_weighted_rate(lam) * dt if self.lambda_dt > 0 else self.last_max_lam_dt)
+            if coarse > LAMBDA_DT_WARN and not self.warned:
                 self.warned = True
-                print(f"warning: creep pass too coarse at t={O.time:.4g} s: lambda*K*dt = "
-                      f"{self.last_max_lam_dt:.2f} > {LAMBDA_DT_WARN} (melting under-counted); lower melt_period",
-                      file=sys.stderr)
+                what = "melt-weighted lambda*Dt" if self.lambda_dt > 0 else "lambda*K*dt"
+                fix = "lower melt_lambda_dt" if self.lambda_dt > 0 else "lower melt_period"
+                print(f"warning: creep pass too coarse at t={O.time:.4g} s: {what} = "
+                      f"{coarse:.2f} > {LAMBDA_DT_WARN} (melting under-counted); {fix}", file=sys.stderr)
             p = model.melt_probability(lam, dt)
             hit = np.nonzero(self.rng.random(len(bonds)) < p)[0]
             if self.melt_mode == "break":
@@ -216,6 +225,10 @@ class Creep:
                 unp_b, gone = self.relax(bonds, hit, unp_b, pen_b, ij)
                 alive[gone] = False
             self.melted += len(hit)
+        if self.lambda_dt > 0:
+            lam_w = model.melt_weighted_rate(lam) if bonds and self.melt else 0.0
+            self.last_lam_w_dt = lam_w * dt
+            self.set_period(model.next_period(self.K, self.K_max, lam_w, O.dt, self.lambda_dt))
         if self.flip_angle > 0 and bonds:
             self.flip(bonds, ij, unp_b, pen_b, alive)
         if self.refreeze_rate > 0 and loose:
@@ -228,6 +241,17 @@ class Creep:
         self.loose = len(loose)
         self.passes += 1
         self.wall += time.perf_counter() - t0
+
+    def set_period(self, K):
+        """Make K the period of this engine's PyRunner (the one labelled with its name; after a
+        restart the checkpoint's scene brings it, with the period it had)."""
+        if K == self.K:
+            return
+        self.K = K
+        for e in self.O.engines:
+            if getattr(e, "label", "") == self.name:
+                e.iterPeriod = K
+        self.periods.append((float(self.O.time), K))
 
     def _triangles(self, ij):
         """The bonded triangles of ``ij`` and their reference areas (None: a0 each), cached."""
@@ -248,6 +272,9 @@ class Creep:
             ij = np.array([(b.id1, b.id2) for b in bonds])
         new = model.relax_rest_overlaps(ij, hit, unp, pen, self.a, self.n, self.dim,
                                         remove_trace=self.volume == "linear")
+        if self.volume == "isotropic":
+            tri, ref = self._triangles(ij)
+            new = model.keep_area_isotropic(ij, new, hit, tri, self.rest_ref, self.n, self.area0, ref)
         if self.volume == "area":
             tri, ref = self._triangles(ij)
             new = model.keep_area(ij, new, hit, tri, self.rest_ref, self.n, self.area0, ref,
@@ -346,7 +373,8 @@ class Creep:
                 "tri_ref": [[*k, v] for k, v in self._tri_ref.items()],
                 "unp": [[a, b, u] for (a, b), u in self._unp.items()],
                 "refrozen": self.refrozen, "passes": self.passes, "loose": self.loose,
-                "last_max_lam_dt": self.last_max_lam_dt, "max_lam_dt": self.max_lam_dt}
+                "last_max_lam_dt": self.last_max_lam_dt, "max_lam_dt": self.max_lam_dt, "K": self.K,
+                "periods": self.periods}
 
     def set_state(self, s):
         self.rng.bit_generator.state = s["rng"]
@@ -355,6 +383,8 @@ class Creep:
         self.exchanged = s.get("exchanged", 0)
         self.fractured = s.get("fractured", 0)
         self.flipped = s.get("flipped", 0)
+        self.K = s.get("K", self.K)
+        self.periods = [(float(t), int(k)) for t, k in s.get("periods", [])]
         self._tri_ref = {(int(p), int(q), int(r)): float(v) for p, q, r, v in s.get("tri_ref", [])}
         self._tri_key = None
         self._unp = {(int(a), int(b)): float(u) for a, b, u in s.get("unp", [])}
@@ -363,11 +393,12 @@ class Creep:
         return {"melted": self.melted, "refrozen": self.refrozen, "loose": self.loose, "exchanged": self.exchanged,
                 "flipped": self.flipped,
                 "fractured": self.fractured,
-                "lambda_dt_max": self.last_max_lam_dt}
+                "lambda_dt_max": self.last_max_lam_dt, **({"melt_period": self.K, "lambda_w_dt": self.last_lam_w_dt} if self.lambda_dt > 0 else {})}
 
     def report(self):
         return {"A_requested": self.A, "A_raw": self.A_raw, "lattice_constant_c": self.c,
-                "bond_volume_m3": self.V, "K": self.K, "refreeze_rate": self.refreeze_rate,
+                "bond_volume_m3": self.V, "K": self.K, "K_max": self.K_max, "melt_lambda_dt": self.lambda_dt,
+                "period_changes": len(self.periods), "refreeze_rate": self.refreeze_rate,
                 "relax_volume": self.volume, "relax_break_stretch": self.break_stretch,
                 "relax_flip": self.flip_angle, "flipped": self.flipped,
                 "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
@@ -398,7 +429,7 @@ def engine(sim):
     c = Creep.from_sim(sim, A=A, K=v["melt_period"], refreeze_rate=v["refreeze_rate"], melt=v["melt"],
                        mode=v["creep_mode"], seed=v["seed"], melt_mode=v["melt_mode"],
                        volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
-                       fracture=fracture, flip=v.get("relax_flip", 0.0))
+                       fracture=fracture, flip=v.get("relax_flip", 0.0), lambda_dt=v.get("melt_lambda_dt", 0.0))
     runner = sim.py_engine(c)
     scale = A / v["A_phys"]
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
