@@ -11,7 +11,9 @@ Choices the paper does not state are parameters with their defaults below (ice
 1000 kg/m^3 as in the paper, sea water 1028 kg/m^3, eps_c = 5e-5, shear strength
 0.35 of the tensile, prestress=cryostatic, 1 % bond porosity, collision damping
 from C' with damp_gravity=1, mud springs 1e8 / 1e7 N/m, friction 1.0); the
-measurements behind them: docs/scene_choices.md.
+measurements behind them: docs/scene_choices.md.  ``fracture_start`` > 0 gives the
+settled start: the bonds cannot break before that time (engines/yade/fracture_start.py);
+the default 0 is the paper's start, fracture live from t = 0.
 """
 import os
 import sys
@@ -21,9 +23,10 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines.run import params, scene  # noqa: E402
-from engines.yade import dashpot, water  # noqa: E402
+from engines.yade import dashpot, fracture_start, water  # noqa: E402
 
-TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.WATER + ["early_time"],
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.WATER
+                      + ["early_time", "fracture_start"],
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
                       damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
                       prestress="cryostatic", water_level=20.0,
@@ -36,6 +39,7 @@ def engines(sim):
     return [
         b.resetter,              # ForceResetter
         b.collider,              # InsertionSortCollider: spheres and floor boxes
+        fracture_start.engine(sim),  # PyRunner: bonds unbreakable until fracture_start (None when it is 0)
         b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
         dashpot.engine(sim),     # PyRunner: C' on relative velocities (None unless dashpot=1), before the integrator
         b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
@@ -56,6 +60,8 @@ def summarize(sim):
         t_first = float(t[np.argmax(broken > 0)])
         t90 = float(t[np.argmax(broken >= 0.9 * broken[-1])])
         s.update(first_fracture_s=t_first, calving_duration_s=t90 - t_first, bonds_broken=int(broken[-1]))
+    if v["fracture_start"] > 0:
+        s["fracture_start_s"] = v["fracture_start"]
     idx = pd.read_csv(os.path.join(r.out, "snapshots", "snapshots.csv"))
     D = sim.setup.packing.dim
     tau = powerlaw_fit.theory_exponent(D)

@@ -307,6 +307,9 @@ P("water_period", int, 10, "steps", "steps between buoyancy/drag updates", "choi
   lo=1, hi=10000)
 P("early_time", float, 2.0, "s", "calving: time of the early fragment-size distribution (nearest snapshot)",
   "choice (paper Fig. 3A: early in the event; the default block's flanks collapse within 2-3 s)", lo=0, hi=1e9)
+P("fracture_start", float, 0.0, "s", "calving: bonds cannot break before this time (the block settles "
+  "elastically first), then they get their real strengths at once (engines/yade/fracture_start.py); "
+  "0 = fracture live from t = 0", "paper Sect. 3 / HiDEM fractime (choice)", lo=0, hi=1e9)
 P("out_years", list, [0.0, 3.0, 5.0, 7.0], "yr", "spreading: physical times of the outline snapshots",
   "paper Fig. 4", lo=0, hi=1e6)
 # --- slope and surge (issue 5) ---------------------------------------------------
