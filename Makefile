@@ -3,14 +3,15 @@
 PY      := /usr/bin/python3
 export OMP_NUM_THREADS := 1
 export MPLBACKEND := Agg
-DEB     := yade python3-numpy python3-scipy python3-matplotlib python3-pandas python3-pytest python3-dolfin python3-distributed
+DEB     := yade python3-numpy python3-scipy python3-matplotlib python3-pandas python3-pytest python3-dolfin python3-distributed \
+           python3-mpi4py openmpi-bin
 STAMP   := build/.setup-done
 # the project files a script uses (itself and every project module it imports, transitively)
 deps     = $(shell $(PY) -m engines.run.deps $(1))
 FIG     := figures
 RUNS    := runs
 
-.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k stability regress regress-update regress-spread clean help
+.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k finite-strain mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
 
 help:
 	@echo "make figures   every paper scene that exists, default resolution -> figures/"
@@ -22,10 +23,13 @@ help:
 	@echo "make calibrate-creep  re-measure the creep lattice constant (raw-mode Glen sweep)"
 	@echo "make glen      Glen's-law sweep (2D and 3D) -> figures/glen_law.png"
 	@echo "make creep-k   strain-rate error against the melt period K -> figures/creep_K_study.png"
+	@echo "make finite-strain  Glen's A at finite strain with the area rule and flips on and off -> report/finite_strain.md"
+	@echo "make mpy-block a 1e5-particle 3D block under yade.mpy at 1-3 ranks -> report/mpy_block.md"
 	@echo "make fig4      Fig. 4: particle spreading vs full-Stokes FEM -> figures/fig4_spreading.png"
 	@echo "make stability stiff and extreme cases, judged -> report/stability.md"
 	@echo "make regress   golden values of every scene's headline numbers (pass/fail table; kernel=haswell|sandybridge)"
 	@echo "make regress-spread  re-measure which goldens are chaotic and their tolerances (dt moved by 1-3 ulp)"
+	@echo "make calving-map  outcome map of the calving block (arrest/calving/grinding over start, damping, eps_c, shear) -> report/calving_map.md"
 
 # Idempotent: checks the Debian packages and installs only what is missing.
 setup: $(STAMP)
@@ -35,7 +39,7 @@ $(STAMP): Makefile
 	  echo "installing:$$missing"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
 	fi
-	@$(PY) -c "import sys; sys.path.insert(0,'/usr/lib/x86_64-linux-gnu/yade-double/py'); import yade, numpy, scipy, matplotlib, pandas, pytest, dolfin, distributed" 2>/dev/null
+	@$(PY) -c "import sys; sys.path.insert(0,'/usr/lib/x86_64-linux-gnu/yade-double/py'); import yade, numpy, scipy, matplotlib, pandas, pytest, dolfin, distributed, mpi4py" 2>/dev/null
 	@mkdir -p build && touch $(STAMP)
 
 test: setup
@@ -75,13 +79,32 @@ calibrate-creep: setup
 	$(PY) -m engines.run.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2 creep_mode=raw 'out=runs/glen_raw/{description}'
 	$(PY) analysis/glen_fit.py calibrate=1 $(patsubst runs/glen/%,runs/glen_raw/%,$(GLEN_RUNS))
 
-CREEPK_RUNS = $(shell sed -n "s/^\(k[0-9]*\) .*/runs\/creep_k\/\1/p" data/creep_k.table)
+CREEPK_RUNS = $(shell sed -n "s/^\(k[0-9]*\|th[0-9.]*\) .*/runs\/creep_k\/\1/p" data/creep_k.table)
 creep-k: $(FIG)/creep_K_study.png
 $(RUNS)/creep_k/.done: $(call deps,yade_scripts/glen_creep.py engines/run/batch.py) data/creep_k.table data/calibration.json | setup
 	$(PY) -m engines.run.batch data/creep_k.table yade_scripts/glen_creep.py jobs=1
 	touch $@
 $(FIG)/creep_K_study.png: $(RUNS)/creep_k/.done $(call deps,analysis/creep_k_plot.py)
 	$(PY) analysis/creep_k_plot.py out=$(RUNS)/creep_k/k_study.csv fig=$@ $(CREEPK_RUNS)
+
+# make finite-strain: is Glen's A the same with the finite-strain machinery (area rule, Delaunay flips)
+# on and off?  Five schemes on one 2D block compressed to ~20 % strain (data/finite_strain.table), A in
+# strain windows -> report/finite_strain.md and figures/finite_strain.png (not part of make figures).
+FS_RUNS = $(shell sed -n "s/^\([a-z0-9_]*\) .*runs\/finite_strain.*/runs\/finite_strain\/\1/p" data/finite_strain.table)
+finite-strain: report/finite_strain.md
+$(RUNS)/finite_strain/.done: $(call deps,yade_scripts/glen_creep.py engines/run/batch.py) data/finite_strain.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/finite_strain.table yade_scripts/glen_creep.py jobs=$(if $(jobs),$(jobs),2)
+	touch $@
+report/finite_strain.md: $(RUNS)/finite_strain/.done $(call deps,analysis/finite_strain.py)
+	$(PY) analysis/finite_strain.py md=$@ fig=$(FIG)/finite_strain.png $(FS_RUNS)
+
+# make mpy-block: YADE's MPI mode (yade.mpy) on one 100 800-particle elastic-brittle 3D block at 1, 2 and 3
+# ranks (rank 0 is mpy's master and holds no particles) -> report/mpy_block.md and .json (~30 min for two
+# repeats on 2 loaded cores).  make mpy-pyrunner: what the project's Python engines see and do under mpy.
+mpy-block: setup
+	$(PY) docs/experiments/mpy_block.py out=report/mpy_block.md
+mpy-pyrunner: setup
+	mpiexec --allow-run-as-root --oversubscribe -n 3 $(PY) docs/experiments/mpy_pyrunner.py
 
 # ---------------------------------------------------------------- Figs. 2 and 3A: calving (issue 4)
 # make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py defaults,
@@ -98,6 +121,22 @@ $(FIG)/fig2_calving.png: $(RUNS)/calving/.done $(call deps,analysis/calving_figu
 	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,40 $(RUNS)/calving/seed1
 $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done $(call deps,analysis/calving_figures.py)
 	$(PY) analysis/calving_figures.py fig3a=$@ table=$(RUNS)/calving/fits.md $(CALVING_RUNS)
+
+# ---------------------------------------------------------------- calving outcome map (issue 16)
+# make calving-map: the runs of data/calving_map.table (yade_scripts/calving.py to 20 s over the start -- paper,
+# settled (fracture_start), cryostatic --, the damping, eps_c and the shear criterion, seeds 1-3 near the class
+# boundaries), one at a time, then report/calving_map.md: each run's class (arrest, calving, grinding, partial;
+# analysis/calving_outcome.py) early and late with its numbers, and the seeds in each class per cell.
+# Measured: 89-257 s a run with local damping, 369-398 s with the dashpot (one core of a busy machine), 24 runs.
+# A run stopped by the stability guard makes the batch end non-zero; the report still lists it (not classified).
+CALVING_MAP_RUNS = $(shell sed -n "s/^\([a-z][^ ]*_seed[0-9]*\) .*/runs\/calving_map\/\1/p" data/calving_map.table)
+.PHONY: calving-map
+calving-map: report/calving_map.md
+$(RUNS)/calving_map/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving_map.table data/calibration.json | setup
+	-$(PY) -m engines.run.batch data/calving_map.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),1)
+	touch $@
+report/calving_map.md: $(RUNS)/calving_map/.done $(call deps,analysis/calving_outcome.py)
+	$(PY) analysis/calving_outcome.py $(CALVING_MAP_RUNS) out=$@ > /dev/null
 
 # ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
 # make fig4: the particle spreading run at spreading.py's defaults (a = 3 m, 110 particles, 7 physical
@@ -116,7 +155,7 @@ $(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spread
 
 # ---------------------------------------------------------------- studies
 bench: setup
-	$(PY) -m yade_scripts.studies.bench $(if $(quick),quick=$(quick)) $(if $(only),only=$(only)) $(if $(repeat),repeat=$(repeat))
+	$(PY) -m yade_scripts.studies.bench $(if $(quick),quick=$(quick)) $(if $(only),only=$(only)) $(if $(repeat),repeat=$(repeat)) $(if $(record_steps),record_steps=$(record_steps))
 
 # make regress kernel=haswell: the same cases under another CPU's kernels (native, haswell, sandybridge)
 regress: setup

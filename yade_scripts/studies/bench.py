@@ -1,7 +1,8 @@
 """Cost of every scene against the same scene stepped by YADE's stock engines alone, measured in
 one run, interleaved and repeated, with each engine's share of the wall time.
 
-    /usr/bin/python3 -m yade_scripts.studies.bench [quick=1] [repeat=3] [only=calving,slope] [out=bench]      (make bench)
+    /usr/bin/python3 -m yade_scripts.studies.bench [quick=1] [repeat=3] [only=calving,slope] [record_steps=N] [out=bench]
+                                                                                                 (make bench)
 
 For each case the scene is built exactly as its script builds it (parameters, block, bonds,
 ``build(sim)``, ``engines(sim)``), then run ``repeat`` times in turn, each time from a fresh build:
@@ -37,6 +38,9 @@ TABLE = {p.name: p for p in (
     Param("out", str, "bench", "-", "folder of bench.csv (relative to the checkout's root)", "choice"),
     Param("only", str, "", "-", "comma-separated scenes to bench (block, calving, slope, spreading, glen_creep); "
           "empty: all", "choice"),
+    Param("record_steps", int, 0, "steps", "records every this many steps instead of as often as in the scene's "
+          "own run (0); shows the runner's stepping and checks without the records' cost", "choice",
+          lo=0, hi=10 ** 7),
 )}
 
 # (name, scene, overrides, steps): every paper scene at its defaults, and elastic blocks of 1e2-1e4 particles
@@ -71,11 +75,13 @@ def bare(mod, name, words, n, tmp):
     return time.perf_counter() - t0, sim
 
 
-def project(mod, name, words, n, tmp):
+def project(mod, name, words, n, tmp, record_steps=0):
     sim, run, domain = build(mod, name, words, os.path.join(tmp, "project"))
     O = sim.O
     dt = sim.setup.dt
-    if not run.p["record_every"]:            # records as often as in the scene's own run: 200 over its t_end
+    if record_steps:
+        run.p["record_every"] = record_steps * dt
+    elif not run.p["record_every"]:          # records as often as in the scene's own run: 200 over its t_end
         run.p["record_every"] = run.p["t_end"] / 200.0
     run.p["t_end"] = O.time + n * dt
     ck = [0.0]                               # the end checkpoint is a once-per-run cost: timed apart
@@ -127,7 +133,7 @@ def main(argv):
         for k in range(repeat):
             with tempfile.TemporaryDirectory() as tmp:
                 tb, sim = bare(mod, name, words, n, tmp)
-                tp, steps, shares, per_bond, sim = project(mod, name, words, n, tmp)
+                tp, steps, shares, per_bond, sim = project(mod, name, words, n, tmp, opts["record_steps"])
             if per_bond is not None:
                 creep_us.append(1e6 * per_bond)
             npart = sim.setup.packing.n
