@@ -120,7 +120,7 @@ class Creep:
         self.last_max_lam_dt = 0.0
         self.loose = 0             # touching unbonded pairs at the last pass
         self.warned = False
-        self.periods = []          # (t [s], K) at every change of the adaptive period
+        self.period_changes = 0    # changes of the adaptive period so far
         self.last_lam_w_dt = 0.0   # melt-weighted rate times Dt of the last pass (adaptive period)
 
     @classmethod
@@ -200,6 +200,7 @@ class Creep:
         # the bonds' ids, rest overlaps and overlaps, kept up to date through the pass for the flips
         ij = np.array(ids, dtype=np.int64).reshape(-1, 2)[keep]
         unp_b, pen_b, alive = unp[keep], pen[keep], np.ones(len(keep), bool)
+        lam_w = 0.0                     # the melt-weighted rate [1/s] (model.melt_weighted_rate)
         if bonds:
             energy = model.bond_energy(fn2[keep], fs2[keep], np.array(mb2)[keep], np.asarray(mt2, dtype=float)[keep],
                                        self.kn, self.ks, self.kr, self.ktw)
@@ -208,7 +209,8 @@ class Creep:
             self.max_lam_dt = max(self.max_lam_dt, self.last_max_lam_dt)
             # fixed K: the largest bond's lambda Dt; adaptive K: the melt-weighted one (a few extreme
             # bonds set no period, see model.melt_weighted_rate)
-            coarse = (model.melt_weighted_rate(lam) * dt if self.lambda_dt > 0 else self.last_max_lam_dt)
+            lam_w = model.melt_weighted_rate(lam)
+            coarse = lam_w * dt if self.lambda_dt > 0 else self.last_max_lam_dt
             if coarse > LAMBDA_DT_WARN and not self.warned:
                 self.warned = True
                 what = "melt-weighted lambda*Dt" if self.lambda_dt > 0 else "lambda*K*dt"
@@ -226,7 +228,6 @@ class Creep:
                 alive[gone] = False
             self.melted += len(hit)
         if self.lambda_dt > 0:
-            lam_w = model.melt_weighted_rate(lam) if bonds and self.melt else 0.0
             self.last_lam_w_dt = lam_w * dt
             self.set_period(model.next_period(self.K, self.K_max, lam_w, O.dt, self.lambda_dt))
         if self.flip_angle > 0 and bonds:
@@ -251,7 +252,7 @@ class Creep:
         for e in self.O.engines:
             if getattr(e, "label", "") == self.name:
                 e.iterPeriod = K
-        self.periods.append((float(self.O.time), K))
+        self.period_changes += 1
 
     def _triangles(self, ij):
         """The bonded triangles of ``ij`` and their reference areas (None: a0 each), cached."""
@@ -374,7 +375,7 @@ class Creep:
                 "unp": [[a, b, u] for (a, b), u in self._unp.items()],
                 "refrozen": self.refrozen, "passes": self.passes, "loose": self.loose,
                 "last_max_lam_dt": self.last_max_lam_dt, "max_lam_dt": self.max_lam_dt, "K": self.K,
-                "periods": self.periods}
+                "period_changes": self.period_changes}
 
     def set_state(self, s):
         self.rng.bit_generator.state = s["rng"]
@@ -384,7 +385,7 @@ class Creep:
         self.fractured = s.get("fractured", 0)
         self.flipped = s.get("flipped", 0)
         self.K = s.get("K", self.K)
-        self.periods = [(float(t), int(k)) for t, k in s.get("periods", [])]
+        self.period_changes = s.get("period_changes", 0)
         self._tri_ref = {(int(p), int(q), int(r)): float(v) for p, q, r, v in s.get("tri_ref", [])}
         self._tri_key = None
         self._unp = {(int(a), int(b)): float(u) for a, b, u in s.get("unp", [])}
@@ -398,7 +399,7 @@ class Creep:
     def report(self):
         return {"A_requested": self.A, "A_raw": self.A_raw, "lattice_constant_c": self.c,
                 "bond_volume_m3": self.V, "K": self.K, "K_max": self.K_max, "melt_lambda_dt": self.lambda_dt,
-                "period_changes": len(self.periods), "refreeze_rate": self.refreeze_rate,
+                "period_changes": self.period_changes, "refreeze_rate": self.refreeze_rate,
                 "relax_volume": self.volume, "relax_break_stretch": self.break_stretch,
                 "relax_flip": self.flip_angle, "flipped": self.flipped,
                 "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
