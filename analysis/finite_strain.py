@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import RunFolder, RunFolderError, as_argument, split_argv  # noqa: E402
+from analysis.run_folder import RunFolder, RunFolderError, as_argument, parse_command_line  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -35,8 +35,11 @@ REFERENCE = "linear"      # the scheme without area rule or flips
 
 def scheme(p):
     """A short name of a run's finite-strain scheme from its parameters."""
-    name = p.get("relax_volume", "linear") + ("_flip" if p.get("relax_flip", 0) else "")
-    if p.get("local_damping", -1) >= 0 or p.get("damp_gravity") or p.get("refreeze_rate", 0.01) != 0.01:
+    default = {k: params.REGISTRY[k].default for k in ("relax_volume", "relax_flip", "local_damping",
+                                                          "damp_gravity", "refreeze_rate")}
+    get = lambda k: p.get(k, default[k])  # noqa: E731
+    name = get("relax_volume") + ("_flip" if get("relax_flip") else "")
+    if any(get(k) != default[k] for k in ("local_damping", "damp_gravity", "refreeze_rate")):
         name += f" (damping {p.get('local_damping')}, refreeze {p.get('refreeze_rate')} 1/s)"
     return name
 
@@ -124,11 +127,8 @@ def plot(runs, path):
 
 
 def main(argv):
-    dirs, words = split_argv(argv)
     try:
-        opts, _ = params.parse(PARAMS, words)
-        if not dirs:
-            raise params.ParamError("RUN_DIR", "give at least one glen_creep run folder")
+        dirs, opts = parse_command_line(argv, PARAMS, "glen_creep run folder")
         edges = sorted(float(x) for x in opts["windows"])
         if len(edges) < 2:
             raise params.ParamError("windows", "give at least two edges")

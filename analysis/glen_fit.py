@@ -18,7 +18,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import RunFolder, RunFolderError, as_argument, split_argv  # noqa: E402
+from analysis.run_folder import RunFolder, RunFolderError, as_argument, parse_command_line  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -94,11 +94,8 @@ def plot(groups, fits, path):
 
 
 def main(argv):
-    dirs, words = split_argv(argv)
     try:
-        opts, _ = params.parse(PARAMS, words)
-        if not dirs:
-            raise params.ParamError("RUN_DIR", "give at least one glen_creep run folder")
+        dirs, opts = parse_command_line(argv, PARAMS, "glen_creep run folder")
         with as_argument("RUN_DIR"):
             rows = load_runs(dirs)
         if opts["calibrate"] and any(r["mode"] != "raw" for r in rows):

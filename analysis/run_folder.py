@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from engines.run.params import ParamError
+from engines.run.params import ParamError, parse
 
 PARTICLE_COLUMNS = ("id", "x", "y", "z", "radius", "mass", "vx", "vy", "vz")
 BOND_COLUMNS = ("id1", "id2")
@@ -54,6 +54,17 @@ def split_argv(argv):
     for a in argv:
         (positional if "=" not in a or os.path.isdir(a) else words).append(a)
     return positional, words
+
+
+def parse_command_line(argv, table, what, name="RUN_DIR"):
+    """(run folders, options) of an analysis command line: the ``key=value`` words parsed with
+    ``table`` (engines.run.params), then a ParamError naming ``name`` unless at least one folder
+    (``what``, e.g. "glen_creep run folder") is given."""
+    dirs, words = split_argv(argv)
+    opts, _ = parse(table, words)
+    if not dirs:
+        raise ParamError(name, f"give at least one {what}")
+    return dirs, opts
 
 
 # --------------------------------------------------------------------------- snapshots
