@@ -140,7 +140,7 @@ class Runner:
 
     def bond_scan(self):
         """Intact bonds, real contacts and the largest overlap/radius (Python pass over the
-        interactions, about 2 us each; cached per step, since a record and a snapshot at
+        interactions, about 3.7 us each, see _bond_scan; cached per step, since a record and a snapshot at
         the same step need the same scan)."""
         cached = getattr(self, "_scan", None)
         if cached is not None and cached[0] == self.O.iter:
