@@ -8,8 +8,8 @@ the same block and load under each finite-strain scheme).  The vertical strain |
 into windows; in each, the true (logarithmic) strain rates d ln(1 + eps)/dt are least-squares
 slopes, their standard error the scatter of the slopes of four sub-windows, and the stress the
 true one: the top carries a constant force, so sigma = sigma_nominal / (1 + eps_xx) (the width
-grows as 1 + eps_xx); J = (1 + eps_xx)(1 + eps_zz) is the core's area ratio (1 for ice).  With tau_e = sigma/2 and eps_e_rate = |rate_zz - rate_xx|/2 (2D, as
-glen_creep.py), A = eps_e_rate / tau_e^3 is compared with the requested A (the lattice constant
+grows as 1 + eps_xx); J = (1 + eps_xx)(1 + eps_zz) is the core's area ratio (1 for ice).  With
+tau_e = sigma/2 and eps_e_rate = |rate_zz - rate_xx|/2 (2D, as glen_creep.py), A = eps_e_rate / tau_e^3 is compared with the requested A (the lattice constant
 of data/calibration.json is measured on the small-strain linear scheme) and with the linear
 scheme's in the same window, which is the machinery-off reference.
 Bad arguments: one line naming the parameter, exit 2.
@@ -90,8 +90,8 @@ def load(dirs, edges):
 
 def report(runs):
     ref = runs.get(REFERENCE)
-    lines = ["| scheme | window of -eps_zz | A / A_requested - 1 | vs linear scheme, same window | core area ratio J | rows |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| scheme | window of -eps_zz | A / A_requested - 1 | vs linear scheme, same window "
+             "| core area ratio J | rows |", "|---|---|---|---|---|---|"]
     for name, (run, ws) in runs.items():
         refw = {(w["lo"], w["hi"]): w for w in ref[1]} if ref else {}
         if run.status == "failed":

@@ -394,7 +394,8 @@ class Creep:
         return {"melted": self.melted, "refrozen": self.refrozen, "loose": self.loose, "exchanged": self.exchanged,
                 "flipped": self.flipped,
                 "fractured": self.fractured,
-                "lambda_dt_max": self.last_max_lam_dt, **({"melt_period": self.K, "lambda_w_dt": self.last_lam_w_dt} if self.lambda_dt > 0 else {})}
+                "lambda_dt_max": self.last_max_lam_dt,
+                **({"melt_period": self.K, "lambda_w_dt": self.last_lam_w_dt} if self.lambda_dt > 0 else {})}
 
     def report(self):
         return {"A_requested": self.A, "A_raw": self.A_raw, "lattice_constant_c": self.c,
