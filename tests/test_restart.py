@@ -111,6 +111,7 @@ def test_restart_needs_no_manifest_info(tmp_path, reference):
     resume_and_compare(out, reference)
 
 
+@pytest.mark.slow      # 14-45 s: make test-slow (the fast suite runs the adaptive period in test_creep)
 def test_adaptive_melt_period_resumes_bit_identically(tmp_path):
     """With the adaptive creep period (melt_lambda_dt > 0) the period in force, kept by the saved
     PyRunner and the engine's checkpoint state, comes back with a restart: same bytes."""
