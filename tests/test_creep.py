@@ -23,7 +23,7 @@ def glen_words(stress, dim, relax_times=3.0):
             f"melt_period={K}"]
 
 
-@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("dim", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_glen_law_fast(scene_runner, dim):
     runs = []
     for s in (1e5, 1.7e5, 3e5):

@@ -8,7 +8,8 @@ RHO_I, RHO_W = 917.0, 1028.0
 
 
 @pytest.mark.parametrize("dim,words", [(2, ["Lx=10", "Lz=10", "water_level=9.0"]),
-                                       (3, ["dim=3", "Lx=6", "Ly=6", "Lz=6", "water_level=5.3"])])
+                                       pytest.param(3, ["dim=3", "Lx=6", "Ly=6", "Lz=6", "water_level=5.3"],
+                                                    marks=pytest.mark.slow)])
 def test_block_floats_at_archimedes_draft(scene_runner, dim, words):
     r = scene_runner("block", "water=1", "floor=none", "local_damping=0", "t_end=30", "record_every=0.05",
                      *words)
