@@ -220,12 +220,20 @@ def glen(R):
     return "\n".join(md), [["creep: Glen's law", "; ".join(head), "n = 3", state]]
 
 
+def scene_default(R, name, run):
+    """The value of parameter ``name`` in the manifest of run folder ``run`` (parts under R's root) when the
+    run took the scene's default, else None: a scene default read from a run, not restated here."""
+    m = read_json(R.path(*run, "manifest.json")) if R.root else None
+    par = ((m or {}).get("parameters") or {}).get(name)
+    return None if not par or par.get("given") else par.get("value")
+
+
 def creep_k(R):
     rows = read_csv(R.path("creep_k", "k_study.csv")) if R.root else None
     if not rows:
         return None
     k_def = P.REGISTRY["melt_period"].default
-    th_def = 0.05           # glen_creep's and spreading's melt_lambda_dt (yade_scripts/glen_creep.py, spreading.py)
+    th_def = scene_default(R, "melt_lambda_dt", ("fig4", "particles"))
     path = "creep_k/k_study.csv"
     tab, base_wall, at_def, at_th = [], None, None, None
     for r in rows:
@@ -237,7 +245,7 @@ def creep_k(R):
             base_wall = wall
         if not theta and k == k_def:
             at_def = (num(r, "rel_error", path), err / rate, wall)
-        if theta == th_def:
+        if th_def is not None and theta == th_def:
             at_th = (num(r, "rel_error", path), k, wall)
         label = f"{int(k)}" if not theta else f"adaptive θ = {theta:g} (mean {k:.0f})"
         tab.append([label, f"{rate:.3e} ± {err:.1e}", pct(num(r, "rel_error", path)), f"{wall:.1f}",
@@ -245,7 +253,8 @@ def creep_k(R):
     md = ["## Melt period K (`make creep-k`)", "",
           "2D creep test at the sweep's largest λ; strain rate relative to K = 1 "
           f"(default K = {k_def}, `melt_period`; adaptive rows: `melt_lambda_dt` = θ, the period set each pass so "
-          f"that the melt-weighted λ K Δt is θ; glen_creep and spreading use θ = {th_def:g}).", "",
+          f"that the melt-weighted λ K Δt is θ" + (f"; the Fig. 4 run used θ = {th_def:g}" if th_def is not None else "")
+          + ").", "",
           table(["K", "strain rate (1/s)", "error vs K = 1", "wall (s)", "creep engine share", "max λKΔt"], tab), ""]
     head = "–"
     if at_def:
