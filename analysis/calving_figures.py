@@ -8,12 +8,14 @@ RUN are complete output folders of ``yade_scripts/calving.py`` (one per seed).
 Fig. 2 shows the first run's snapshots (those nearest ``times``, else all),
 particles coloured by fragment (connected component of the intact-bond graph;
 single particles grey), with the water line and the sea floor.  Fig. 3A shows,
-for every run, the log-binned n(s) early in the event (the snapshot nearest the
-run's ``early_time``) and at the end, and the Eq. 2 line n(s) ~ s^-tau exp(-s/s0)
-with the theory exponent tau = (2D-1)/D and s0 fitted to all runs' late fragments
-(maximum likelihood, analysis/powerlaw_fit.py).  The table (printed, and written
-to ``table``) lists each run's calving duration and the fits (exponent fixed and
-free, with standard errors).  Bad arguments: one line naming the parameter, exit 2.
+for every run, the log-binned n(s) of every piece early in the event (the snapshot
+nearest the run's ``early_time``) and at the end, and the Eq. 2 lines n(s) ~ s^-tau
+exp(-s/s0) (theory exponent tau = (2D-1)/D, and the free fit) fitted to all runs' late
+pieces by the fit convention of analysis/powerlaw_fit.fit_spectrum: maximum likelihood
+over s >= 2, each run's largest piece left out, single particles and the largest piece
+reported apart, and the likelihood-ratio test of the theory exponent.  The table
+(printed, and written to ``table``) lists each run's calving duration and those fits.
+Bad arguments: one line naming the parameter, exit 2.
 Imports no YADE.
 """
 import os
@@ -38,6 +40,7 @@ PARAMS = {
 }
 
 
+S_MIN = 2     # smallest size fitted (the fit convention of analysis/powerlaw_fit.fit_spectrum)
 CALVING_PARAMS = ("dim", "seed", "Lx", "Lz", "water_level", "early_time")    # what the figures read
 
 
@@ -52,17 +55,6 @@ def eq2_pmf(s, tau, s0, s_min=1, s_max=10 ** 6):
     z = np.sum(grid ** -tau * np.exp(-grid / s0))
     s = np.asarray(s, dtype=float)
     return s ** -tau * np.exp(-s / s0) / z
-
-
-def fit_row(sizes, tau_theory):
-    out = {"fragments": int(len(sizes)), "largest": int(max(sizes))}
-    for name, kw in (("fixed", {"tau": tau_theory}), ("free", {})):
-        try:
-            f = powerlaw_fit.fit_eq2(sizes, **kw)
-            out[name] = f
-        except (ValueError, RuntimeError, FloatingPointError) as e:
-            out[name] = str(e)
-    return out
 
 
 def plot_fig2(run, path, times=None):
@@ -127,6 +119,15 @@ def spectra(run, early_time):
     return out
 
 
+def pooled_fit(spectra_list, tau0, s_min=2):
+    """Eq. 2 fitted (free and with tau = tau0) to the pieces of s >= s_min of several runs, each
+    run's largest piece left out, with the likelihood-ratio test of tau = tau0: (free, fixed, p, n)."""
+    sample = np.concatenate([np.sort(np.asarray(c))[:-1] for c in spectra_list])
+    sample = sample[sample >= s_min]
+    free, fixed, _, p = powerlaw_fit.exponent_test(sample, tau0, s_min)
+    return free, fixed, p, int(sample.size)
+
+
 def plot_fig3a(runs, path, table_path=None):
     import matplotlib
     matplotlib.use("Agg")
@@ -149,25 +150,25 @@ def plot_fig3a(runs, path, table_path=None):
             ax.loglog(b.centres[m], b.n[m], markers[k % 5], mfc="none" if label == "early" else None,
                       color="tab:orange" if label == "early" else "tab:blue", ms=5,
                       label=f"seed {par['seed']} {label} (t = {t:.0f} s)")
-            r = fit_row(sizes, tau)
-            r.update(run=run.path, seed=par["seed"], stage=label, t=t,
-                     duration=summ.get("calving_duration_s"), wall=man.get("wall_s"))
-            rows.append(r)
-            pooled[label].extend(int(s) for s in sizes)
+            rows.append(dict(fit=powerlaw_fit.fit_spectrum(sizes, tau, s_min=S_MIN), seed=par["seed"], stage=label,
+                             t=t, duration=summ.get("calving_duration_s")))
+            pooled[label].append(np.asarray(sizes))
     tau = powerlaw_fit.theory_exponent(dim)
     pooled_fits = {}
     for stage in ("late", "early"):
         try:
-            pooled_fits[stage] = (powerlaw_fit.fit_eq2(pooled[stage], tau=tau), powerlaw_fit.fit_eq2(pooled[stage]))
+            pooled_fits[stage] = pooled_fit(pooled[stage], tau, S_MIN)
         except (ValueError, RuntimeError, FloatingPointError) as e:
             pooled_fits[stage] = str(e)
     line_stage = next((st for st in ("late", "early") if not isinstance(pooled_fits[st], str)), None)
     if line_stage is not None:
-        fp, ff = pooled_fits[line_stage]
-        s = np.logspace(0, np.log10(max(pooled[line_stage])), 100)
-        ax.loglog(s, eq2_pmf(s, tau, fp.s0), "k-",
+        ff, fp, _, n_fit = pooled_fits[line_stage]
+        # the fitted pieces' share of all pieces scales the line onto n(s) of every piece
+        share = n_fit / sum(len(c) for c in pooled[line_stage])
+        s = np.logspace(np.log10(S_MIN), np.log10(max(int(c.max()) for c in pooled[line_stage])), 100)
+        ax.loglog(s, share * eq2_pmf(s, tau, fp.s0, s_min=S_MIN), "k-",
                   label=f"Eq. 2, exponent {tau:.2f}, s0 = {fp.s0:.0f} ({line_stage}, all seeds)")
-        ax.loglog(s, eq2_pmf(s, ff.tau, ff.s0), "k--",
+        ax.loglog(s, share * eq2_pmf(s, ff.tau, ff.s0, s_min=S_MIN), "k--",
                   label=f"free fit, exponent {ff.tau:.2f} ± {ff.tau_err:.2f} ({line_stage}, all seeds)")
     if ys:      # the axis shows the data; a steep fit line leaves it below the lowest point
         ax.set_ylim(min(ys) / 30.0, max(ys) * 3.0)
@@ -177,27 +178,33 @@ def plot_fig3a(runs, path, table_path=None):
     ax.set_title("Fragment sizes of the calving block (Fig. 3A)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
-    lines = ["| seed | stage | t (s) | calving duration (s) | fragments | largest | s0 (exponent fixed "
-             f"{tau:.2f}) | free exponent | s0 (free) |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [f"Fit convention: Eq. 2 by maximum likelihood over the pieces of s >= {S_MIN} particles, the largest "
+             "piece left out; single particles and the largest piece reported apart (shares of the particles); "
+             f"LR p: likelihood-ratio test of the exponent {tau:.2f} against the free fit (chi^2, 1 dof).", "",
+             "| seed | stage | t (s) | calving duration (s) | fragments | largest | largest share | singles share | "
+             f"fitted (decades) | free exponent | s0 (free) | s0 (exponent {tau:.2f}) | LR p |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        fx, fr = r["fixed"], r["free"]
-        fxs = f"{fx.s0:.3g} ± {fx.s0_err:.2g}" if not isinstance(fx, str) else "fit failed"
-        frt = f"{fr.tau:.2f} ± {fr.tau_err:.2f}" if not isinstance(fr, str) else "fit failed"
-        frs = f"{fr.s0:.3g} ± {fr.s0_err:.2g}" if not isinstance(fr, str) else "-"
+        f = r["fit"]
+        if f.free is None:
+            fit_cells = f"fit failed ({f.error}) | – | – | –"
+        else:
+            fit_cells = (f"{f.free.tau:.2f} ± {f.free.tau_err:.2f} | {f.free.s0:.3g} | "
+                         f"{f.fixed.s0:.3g} ± {f.fixed.s0_err:.2g} | {f.lr_p:.2g}")
         dur = f"{r['duration']:.1f}" if r["duration"] is not None else "-"
-        lines.append(f"| {r['seed']} | {r['stage']} | {r['t']:.0f} | {dur} | {r['fragments']} | {r['largest']} | "
-                     f"{fxs} | {frt} | {frs} |")
+        lines.append(f"| {r['seed']} | {r['stage']} | {r['t']:.0f} | {dur} | {f.pieces} | {f.largest} | "
+                     f"{100 * f.largest_frac:.0f} % | {100 * f.singles_frac:.0f} % | {f.n} ({f.decades:.1f}) | "
+                     f"{fit_cells} |")
     lines.append("")
     for stage in ("early", "late"):
         pf = pooled_fits[stage]
         if isinstance(pf, str):
-            lines.append(f"All seeds, {stage}: no fit ({pf}; {len(pooled[stage])} fragments, largest "
-                         f"{max(pooled[stage])}).")
+            lines.append(f"All seeds, {stage}: no fit ({pf}).")
         else:
-            fx, fr = pf
+            fr, fx, p, n_fit = pf
             lines.append(f"All seeds, {stage}: free exponent {fr.tau:.2f} ± {fr.tau_err:.2f}, s0 = {fr.s0:.3g}; "
-                         f"theory {tau:.2f}; fixed-exponent s0 = {fx.s0:.3g} ± {fx.s0_err:.2g} "
-                         f"({len(pooled[stage])} fragments).")
+                         f"theory {tau:.2f} (LR p = {p:.2g}); fixed-exponent s0 = {fx.s0:.3g} ± {fx.s0_err:.2g} "
+                         f"({n_fit} fragments of s >= {S_MIN}, each run's largest left out).")
     text = "\n".join(lines) + "\n"
     if table_path:
         os.makedirs(os.path.dirname(table_path) or ".", exist_ok=True)

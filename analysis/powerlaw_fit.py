@@ -366,3 +366,82 @@ def sample_eq2(tau: float, s0: float, n: int, s_min: int = 1, rng=None) -> np.nd
         x = np.minimum(np.round(np.concatenate(draws)), _S_CAP)
         out[~in_tab] = np.maximum(x, s_min + n_tab)
     return out.astype(np.int64)
+
+
+@dataclass(frozen=True)
+class SpectrumFit:
+    """The project's fit convention for one fragment spectrum (:func:`fit_spectrum`).
+
+    pieces, particles : number of pieces and of particles in the spectrum
+    largest, largest_frac : the largest piece (particles) and its share of the particles
+    singles, singles_frac : the single particles and their share of the particles
+    s_min : smallest size fitted; the fitted sample is every piece >= s_min but the largest
+    n, decades : fragments fitted and the decades they span, log10(max / s_min)
+    tau0 : the exponent tested (theory: (2D - 1) / D)
+    free, fixed : Eq. 2 fitted freely and with tau = tau0 (None, with ``error``, when the sample
+                  cannot be fitted)
+    lr_statistic, lr_p : likelihood-ratio test of tau = tau0 against the free fit (chi^2, 1 dof:
+                         both maximise over s0 >= 0, the free fit over tau too)
+    """
+
+    pieces: int
+    particles: int
+    largest: int
+    largest_frac: float
+    singles: int
+    singles_frac: float
+    s_min: int
+    n: int
+    decades: float
+    tau0: float
+    free: Eq2Fit = None
+    fixed: Eq2Fit = None
+    lr_statistic: float = float("nan")
+    lr_p: float = float("nan")
+    error: str = ""
+
+    def text(self) -> str:
+        """One line: singles and largest apart, the fit, its sample and the test."""
+        head = (f"{self.pieces} pieces: largest {self.largest} ({100 * self.largest_frac:.0f} %), "
+                f"singles {100 * self.singles_frac:.0f} %; fit s >= {self.s_min} without the largest: "
+                f"n = {self.n} over {self.decades:.1f} decades")
+        if self.free is None:
+            return f"{head}; no fit ({self.error})"
+        s0 = "∞" if not np.isfinite(self.free.s0) else f"{self.free.s0:.3g}"
+        return (f"{head}; free τ = {self.free.tau:.2f} ± {self.free.tau_err:.2f}, s0 = {s0}; "
+                f"τ = {self.tau0:.2f}: LR {self.lr_statistic:.2f}, p = {self.lr_p:.2g}")
+
+
+def fit_spectrum(counts, tau0, s_min: int = 2) -> SpectrumFit:
+    """Fit a fragment spectrum (sizes in particles, one per piece) the project's way: the single
+    particles and the largest piece reported apart, Eq. 2 fitted by maximum likelihood to the
+    pieces of s >= ``s_min`` without the largest, freely and with tau = ``tau0``, and the
+    likelihood-ratio test of tau = tau0."""
+    c = np.sort(np.asarray(counts, dtype=np.int64))
+    if c.size == 0:
+        raise ValueError("empty spectrum")
+    total = int(c.sum())
+    rest = c[:-1]
+    sample = rest[rest >= s_min]
+    dec = float(np.log10(sample.max() / s_min)) if sample.size else 0.0
+    base = dict(pieces=int(c.size), particles=total, largest=int(c[-1]), largest_frac=float(c[-1]) / total,
+                singles=int((c == 1).sum()), singles_frac=float((c == 1).sum()) / total, s_min=int(s_min),
+                n=int(sample.size), decades=dec, tau0=float(tau0))
+    try:
+        if sample.size < 3:
+            raise ValueError(f"{sample.size} pieces to fit")
+        free, fixed, stat, p = exponent_test(sample, tau0, s_min)
+    except (ValueError, RuntimeError, FloatingPointError) as e:
+        return SpectrumFit(**base, error=str(e))
+    return SpectrumFit(**base, free=free, fixed=fixed, lr_statistic=stat, lr_p=p)
+
+
+def exponent_test(sample, tau0, s_min: int = 2):
+    """Eq. 2 fitted to ``sample`` (sizes >= s_min) freely and with tau = tau0, and the
+    likelihood-ratio test of tau = tau0: (free, fixed, statistic, p) with the statistic
+    2 (lnL_free - lnL_fixed) against chi^2 with 1 dof (both fits maximise over s0 >= 0, so a
+    free fit that falls back to the pure power law is still the nested maximum)."""
+    free = fit_eq2(sample, s_min=s_min)
+    fixed = fit_eq2(sample, tau=tau0, s_min=s_min)
+    stat = max(0.0, 2.0 * (free.loglik - fixed.loglik))
+    return free, fixed, stat, float(chi2.sf(stat, 1))

@@ -330,3 +330,23 @@ def test_log_binned_continuous_masses():
     assert d.counts.sum() == m.size
     assert np.sum(d.n * d.widths) == pytest.approx(1.0)
     assert np.allclose(d.centres, np.sqrt(d.lo * d.hi))
+
+
+def test_spectrum_convention_reports_apart_and_tests_the_exponent():
+    """fit_spectrum: singles and the largest piece counted apart, the fit over s >= 2 without the
+    largest; the LR test keeps tau = 1.5 for an Eq. 2 sample drawn at 1.5 (p > 0.01 for 18 of 20
+    seeds at least: a 1 % test) and rejects it (p < 0.01) for a grinding sample at tau = 3."""
+    from analysis.powerlaw_fit import fit_spectrum
+    kept = 0
+    for seed in range(20):
+        s = sample_eq2(1.5, 50.0, 300, s_min=2, rng=np.random.default_rng(seed))
+        f = fit_spectrum(np.concatenate([s, np.ones(40, int), [5000]]), 1.5)
+        assert f.largest == 5000 and f.singles == 40 and f.n == 300
+        assert f.singles_frac == pytest.approx(40 / (s.sum() + 40 + 5000))
+        kept += f.lr_p > 0.01
+    assert kept >= 18
+    g = sample_eq2(3.0, np.inf, 300, s_min=2, rng=np.random.default_rng(7))
+    f = fit_spectrum(np.concatenate([g, [4000]]), 1.5)
+    assert f.free.tau > 2.3 and f.lr_p < 0.01
+    few = fit_spectrum([1, 1, 2, 900], 1.5)
+    assert few.free is None and few.n == 1 and "pieces to fit" in few.error
