@@ -22,10 +22,11 @@ middle of the interval and the run's own A and bulk density (its mass over its e
 volume).  The thinning rate -d ln H / dt of the central column is reported beside it (it must
 equal e for an incompressible slab).
 
-``fem=1`` also solves the full-Stokes FEM (analysis/fem/, t = 0) on the same slab and reports its
+With ``md``, the numbers also go to the .json beside it.  ``fem=1`` also solves the full-Stokes FEM (analysis/fem/, t = 0) on the same slab and reports its
 central rate against e: the continuum's own end effects at that width, the reference the particle
 error is measured against.  Bad arguments: one line naming the parameter, exit 2.
 """
+import json
 import math
 import os
 import sys
@@ -38,6 +39,7 @@ from engines.model.constants import SECONDS_PER_YEAR  # noqa: E402
 from engines.run import params  # noqa: E402
 
 GLEN_N = 3.0
+STEADY_FROM_YR = 0.1   # physical years after which the intervals are averaged (the elastic start has relaxed)
 PARAMS = {
     "md": params.Param("md", str, "", "-", "markdown report (empty: printed only)", "choice"),
     "fem": params.Param("fem", bool, False, "-", "also solve the FEM at t = 0 on each slab", "choice"),
@@ -93,10 +95,12 @@ def analyse(run, central):
         xa, xb = a.pos[ia, 0], b.pos[ib, 0]
         inside = np.abs(xa - xc) < half
         dt = times[k] - times[k - 1]
+        if dt < 0.01 * times[-1]:     # (the t_end snapshot just after the last requested one)
+            continue
         rate, se = central_rate(xa[inside], xb[inside], dt)
         Ha, Hb = column_height(a, ia[inside]), column_height(b, ib[inside])
         e = weertman_rate(A, rho, g, 0.5 * (Ha + Hb))
-        rows.append({"t0_yr": times[k - 1] / ratio / SECONDS_PER_YEAR, "t1_yr": times[k] / ratio / SECONDS_PER_YEAR,
+        rows.append({"t0_yr": times[k - 1] * ratio / SECONDS_PER_YEAR, "t1_yr": times[k] * ratio / SECONDS_PER_YEAR,
                      "rate": rate, "rate_se": se, "thinning": -math.log(Hb / Ha) / dt, "analytic": e,
                      "H_m": 0.5 * (Ha + Hb), "strain": math.exp(rate * dt) - 1.0, "particles": int(inside.sum())})
     return {"name": os.path.basename(os.path.normpath(run.path)), "rho": rho, "A": A, "W": size[0], "H": size[2],
@@ -128,6 +132,15 @@ def report(results):
                        f"{100 * row['strain']:.2f} % | {row['rate']:.3e} ± {row['rate_se']:.1e} | "
                        f"{row['thinning']:.3e} | {row['analytic']:.3e} | "
                        f"{100 * (row['rate'] / row['analytic'] - 1):+.1f} % | {fem} |")
+    out.append("")
+    for r in results:
+        late = [row["rate"] / row["analytic"] - 1 for row in r["rows"] if row["t0_yr"] >= 0.99 * STEADY_FROM_YR]
+        if late:
+            r["steady_error"] = float(np.mean(late))
+            out.append(f"- {r['name']}: {100 * r['steady_error']:+.1f} % against Weertman's rate from "
+                       f"{STEADY_FROM_YR:g} yr on (mean of {len(late)} intervals)"
+                       + (f"; the FEM on the same slab {100 * (r['fem_rate'] / r['fem_e'] - 1):+.1f} %."
+                          if "fem_rate" in r else "."))
     return "\n".join(out)
 
 
@@ -153,6 +166,8 @@ def main(argv):
                 "this width).\n\n")
         with open(opts["md"], "w") as f:
             f.write(head + text + "\n")
+        with open(os.path.splitext(opts["md"])[0] + ".json", "w") as f:     # the numbers, for make results
+            json.dump({"runs": results}, f, indent=1)
     return 0
 
 
