@@ -4,7 +4,8 @@ The block stands on a soft floor (linear normal and tangential springs, high
 friction: the "muddy sea floor") in still water (buoyancy from each particle's
 submerged cap, quadratic drag), under a cryostatic initial stress.  Fragments are
 the connected components of the intact-bond graph; summary.json gives the first
-fracture, the calving duration and the fragment-size fits of the paper's Eq. 2
+fracture, the calving duration and the fragment-size fits of the paper's Eq. 2 (to every piece
+from s = 1, and by the fit convention of analysis/powerlaw_fit.fit_spectrum: s >= 2 without the largest)
 early in the event (``early_time``) and at the end.
 
 Choices the paper does not state are parameters with their defaults below (ice
@@ -14,6 +15,12 @@ from C' with damp_gravity=1, mud springs 1e8 / 1e7 N/m, friction 1.0); the
 measurements behind them: docs/scene_choices.md.  ``fracture_start`` > 0 gives the
 settled start: the bonds cannot break before that time (engines/yade/fracture_start.py);
 the default 0 is the paper's start, fracture live from t = 0.
+
+Changes to the paper's geometry (issue 16; the defaults leave the block as the paper
+draws it): ``notch_depth`` x ``notch_height`` cuts a waterline notch into the front
+(+x) face before bonding (melt undercut, engines/model/front.py); ``bed_drop_x`` ends
+the floor that far behind the front face and continues it ``bed_drop_depth`` lower
+(engines/yade/bed_drop.py).
 """
 import os
 import sys
@@ -23,14 +30,31 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines.run import params, scene  # noqa: E402
-from engines.yade import dashpot, fracture_start, water  # noqa: E402
+from engines.run.params import ParamError  # noqa: E402
+from engines.yade import bed_drop, dashpot, fracture_start, water  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.WATER
-                      + ["early_time", "fracture_start"],
+                      + ["early_time", "fracture_start", "notch_depth", "notch_height", "bed_drop_x",
+                         "bed_drop_depth"],
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
                       damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
                       prestress="cryostatic", water_level=20.0,
                       snapshots=[0.0, 1.0, 2.0, 5.0, 10.0, 20.0])
+
+
+def check(vals):
+    """The notch and the bed drop must leave ice behind them and something to stand on."""
+    if vals["notch_depth"] >= vals["Lx"]:
+        raise ParamError("notch_depth", f"must be below the block length Lx = {vals['Lx']:g} m")
+    if vals["bed_drop_x"] >= vals["Lx"]:
+        raise ParamError("bed_drop_x", f"must be below the block length Lx = {vals['Lx']:g} m")
+    if vals["bed_drop_x"] > 0 and vals["floor"] == "none":
+        raise ParamError("bed_drop_x", "needs a floor (floor=none has none to drop)")
+
+
+def build(sim):
+    """The stepped floor (bed_drop_x > 0), after the block is built and bonded."""
+    bed_drop.install(sim)
 
 
 def engines(sim):
@@ -74,12 +98,16 @@ def summarize(sim):
         sizes = fr.counts
         out = {"t": float(row["t"]), "fragments": int(len(sizes)), "largest": int(sizes.max()),
                "sizes": sorted(int(x) for x in sizes)}
-        for name, kw in (("fixed", {"tau": tau}), ("free", {})):
+        for name, kw in (("fixed", {"tau": tau}), ("free", {})):      # every piece, from s = 1
             try:
                 f = powerlaw_fit.fit_eq2(sizes, **kw)
                 out[name] = {"tau": f.tau, "tau_err": f.tau_err, "s0": f.s0, "s0_err": f.s0_err, "n": f.n}
             except (ValueError, RuntimeError, FloatingPointError) as e:
                 out[name] = {"error": str(e)}
+        c = powerlaw_fit.fit_spectrum(sizes, tau)     # the fit convention: s >= 2 without the largest
+        out["convention"] = {"s_min": c.s_min, "n": c.n, "decades": c.decades, "singles_frac": c.singles_frac,
+                             "largest_frac": c.largest_frac, "lr_p": c.lr_p, "error": c.error,
+                             **({"tau": c.free.tau, "tau_err": c.free.tau_err, "s0": c.free.s0} if c.free else {})}
         spectra[label] = out
     pos = r.positions()
     s.update(theory_exponent=tau, spectra=spectra, total_mass_kg=float(r.mass.sum()),
@@ -88,4 +116,4 @@ def summarize(sim):
 
 
 if __name__ == "__main__":
-    scene.main("calving", TABLE, engines, summarize=summarize)
+    scene.main("calving", TABLE, engines, build=build, summarize=summarize, check=check)

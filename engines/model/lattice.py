@@ -115,3 +115,18 @@ def contact_radius(a, jitter):
     no force.
     """
     return 0.5 * a * (1.0 + 2.0 * jitter * np.sqrt(3.0)) * (1.0 + 1e-6)
+
+
+def subset(packing, keep):
+    """The packing with only the particles where ``keep`` is True (order kept), their
+    bonds renumbered; cell volume, effective size and jitter are unchanged."""
+    keep = np.asarray(keep, bool)
+    if keep.shape != (packing.n,):
+        raise ValueError("keep must hold one flag per particle")
+    new = np.full(packing.n, -1, dtype=np.int64)
+    new[keep] = np.arange(int(keep.sum()))
+    b = packing.bonds
+    both = keep[b[:, 0]] & keep[b[:, 1]] if len(b) else np.zeros(0, bool)
+    return Packing(pos=packing.pos[keep], a=packing.a, dim=packing.dim, cell_volume=packing.cell_volume,
+                   size=packing.size, bonds=new[b[both]].reshape(-1, 2), rest_length=packing.rest_length[both],
+                   jitter=packing.jitter)

@@ -310,6 +310,18 @@ P("early_time", float, 2.0, "s", "calving: time of the early fragment-size distr
 P("fracture_start", float, 0.0, "s", "calving: bonds cannot break before this time (the block settles "
   "elastically first), then they get their real strengths at once (engines/yade/fracture_start.py); "
   "0 = fracture live from t = 0", "paper Sect. 3 / HiDEM fractime (choice)", lo=0, hi=1e9)
+P("notch_depth", float, 0.0, "m", "calving: horizontal depth of a waterline notch cut into the front (+x) face: "
+  "particles less than this behind the face and less than notch_height/2 from water_level are removed before "
+  "bonding (engines/model/front.py; 0 = no notch)", "choice (issue 16: melt undercutting at the waterline of "
+  "tidewater fronts, Benn et al. 2007b)", lo=0, hi=1e4)
+P("notch_height", float, 4.0, "m", "calving: vertical extent of the waterline notch, centred on water_level",
+  "choice (issue 16)", lo=0, lo_open=True, hi=1e4)
+P("bed_drop_x", float, 0.0, "m", "calving: the floor under the block ends this far behind the front (+x) face "
+  "and continues bed_drop_depth lower in front of that, so the front part stands over deeper water "
+  "(engines/yade/bed_drop.py; 0 = flat floor)", "choice (issue 16: a bed that drops away under the front)",
+  lo=0, hi=1e4)
+P("bed_drop_depth", float, 10.0, "m", "calving: how much lower the floor lies in front of the bed drop",
+  "choice (issue 16)", lo=0, lo_open=True, hi=1e4)
 P("out_years", list, [0.0, 3.0, 5.0, 7.0], "yr", "spreading: physical times of the outline snapshots",
   "paper Fig. 4", lo=0, hi=1e6)
 # --- slope and surge (issue 5) ---------------------------------------------------

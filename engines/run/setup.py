@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..model import ice, lattice, material
+from ..model import front, ice, lattice, material
 from . import checks
 from .params import has_water
 
@@ -34,6 +34,10 @@ class Setup:
         checks.check_size(vals)
         checks.check_consistency(vals)
         self.packing = lattice.build_packing(size, vals["a"], vals["dim"], jitter=jit, seed=vals["seed"])
+        if vals.get("notch_depth", 0.0) > 0:      # waterline notch in the front face (calving)
+            cut = front.notch_mask(self.packing.pos, vals["a"], vals["water_level"], vals["notch_depth"],
+                                   vals["notch_height"])
+            self.packing = lattice.subset(self.packing, ~cut)
         self.micro = material.micro_params(vals["E"], vals["rho"], vals["a"], vals["eps_c"], vals["dim"],
                                            vals["shear_ratio"], vals["alpha_kr"], vals["shear_strength_ratio"],
                                            jitter=jit)
@@ -63,7 +67,8 @@ class Setup:
         may fall freely, by 1/2 g t_end^2.  (A free-fall allowance on a floored
         block would make the bound of a long run meaningless.)  A bed
         (``bed_length``, slope scene) extends the box downslope to its end plus
-        one block size, so that debris may run out over all of it."""
+        one block size, so that debris may run out over all of it; a bed drop
+        (``bed_drop_x``, calving) lowers the bottom by ``bed_drop_depth``."""
         v = self.vals
         pos = self.packing.pos
         lo, hi = pos.min(0), pos.max(0)
@@ -77,6 +82,8 @@ class Setup:
             hi[0] = max(hi[0], x0 + v["bed_length"] + L)
         if v["floor"] != "none":
             lo[2] = pos[:, 2].min() - 0.5 * self.packing.a - max(2.0 * self.packing.a, 0.1 * L)
+            if v.get("bed_drop_x", 0.0) > 0:      # the floor in front of the bed drop lies lower
+                lo[2] -= v["bed_drop_depth"]
         else:
             lo[2] -= fall
         if v["dim"] == 2:

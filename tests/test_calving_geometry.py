@@ -1,0 +1,131 @@
+"""The calving scene's changes to the paper's geometry (issue 16): the waterline notch and
+the bed drop.
+
+Checks against numbers from outside the code: the particles a notch removes are the notch's
+area over the area a particle stands for (a^2 sqrt(3)/2 on the triangular lattice) to within
+one row of particles; they sit at the water level in the front face; the bonds left are the
+touching pairs of the particles left (distance a on the lattice); the default block is the
+paper's 30 x 34 lattice; bad values stop with exit status 2 and one line naming the parameter.
+"""
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import PY, ROOT, run_scene
+from engines.model import front, lattice
+
+A = 1.0
+CELL = A * A * math.sqrt(3.0) / 2.0      # area one particle stands for in 2D [m^2]
+
+
+def block(Lx=30.0, Lz=30.0, dim=2, Ly=1.0):
+    return lattice.build_packing((Lx, Ly, Lz), A, dim)
+
+
+@pytest.mark.parametrize("depth,height", [(3.0, 4.0), (6.0, 4.0), (6.0, 8.0), (10.0, 2.0), (1.0, 10.0)])
+def test_notch_removes_its_area(depth, height):
+    pk = block()
+    cut = front.notch_mask(pk.pos, A, 20.0, depth, height)
+    nominal = depth * height / CELL
+    # one row of the notch: depth/a particles along x, height/(a sqrt(3)/2) rows along z
+    row = max(depth / A, height / (A * math.sqrt(3.0) / 2.0))
+    assert abs(int(cut.sum()) - nominal) <= row, (int(cut.sum()), nominal)
+    p = pk.pos[cut]
+    assert np.all(np.abs(p[:, 2] - 20.0) < 0.5 * height)
+    assert np.all(p[:, 0] > 30.0 - depth - A)                 # in the front, the block spans x in [0, 30]
+
+
+def test_no_notch_and_full_block():
+    pk = block()
+    assert pk.n == 30 * 34                                     # 30 per row, floor(30 / (sqrt(3)/2)) rows
+    assert not front.notch_mask(pk.pos, A, 20.0, 0.0, 4.0).any()
+    assert not front.notch_mask(pk.pos, A, 20.0, 3.0, 0.0).any()
+    assert front.front_face(pk.pos, A) == pytest.approx(30.25)  # rows end at 30.0 and 30.5
+
+
+def test_notch_in_3d_cuts_every_layer():
+    pk = block(Lx=10.0, Lz=10.0, dim=3, Ly=4.0)
+    cut = front.notch_mask(pk.pos, A, 5.0, 2.0, 3.0)
+    frac = cut.sum() / pk.n
+    assert frac == pytest.approx((2.0 * 3.0) / (10.0 * 10.0), abs=0.03)
+    assert len(np.unique(np.round(pk.pos[cut, 1], 6))) == len(np.unique(np.round(pk.pos[:, 1], 6)))
+
+
+def test_subset_keeps_touching_pairs():
+    pk = block()
+    cut = front.notch_mask(pk.pos, A, 20.0, 6.0, 4.0)
+    sub = lattice.subset(pk, ~cut)
+    assert sub.n == pk.n - cut.sum()
+    d = np.linalg.norm(sub.pos[sub.bonds[:, 1]] - sub.pos[sub.bonds[:, 0]], axis=1)
+    assert np.allclose(d, A) and np.allclose(sub.rest_length, A)
+    # every touching pair of the particles left is bonded, and no other
+    from scipy.spatial import cKDTree
+    pairs = cKDTree(sub.pos).query_pairs(1.01 * A)
+    assert {tuple(sorted(p)) for p in pairs} == {tuple(b) for b in sub.bonds.tolist()}
+
+
+def test_step_floor_covers_the_range():
+    pieces = front.step_floor(-100.0, 100.0, 24.0, 0.0, 10.0)
+    assert pieces == [(-100.0, 24.0, 0.0), (24.0, 100.0, -10.0)]
+    assert front.step_floor(-100.0, 100.0, 200.0, 0.0, 10.0) == [(-100.0, 100.0, 0.0)]
+
+
+def _calving():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("calving_scene", f"{ROOT}/yade_scripts/calving.py")
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
+@pytest.mark.parametrize("word,name", [("notch_depth=-1", "notch_depth"), ("notch_depth=30", "notch_depth"),
+                                       ("notch_height=0", "notch_height"), ("bed_drop_x=-2", "bed_drop_x"),
+                                       ("bed_drop_x=30", "bed_drop_x"), ("bed_drop_depth=0", "bed_drop_depth"),
+                                       ("bed_drop_x=5 floor=none", "bed_drop_x")])
+def test_bad_geometry_names_the_parameter(word, name):
+    from engines.run.params import ParamError, parse
+    m = _calving()
+    with pytest.raises(ParamError) as e:
+        vals, _ = parse(m.TABLE, word.split())
+        m.check(vals)
+    assert e.value.name == name
+
+
+def test_bad_notch_exits_2():
+    r = subprocess.run([PY, "yade_scripts/calving.py", "notch_depth=30", "out=/nonexistent/never"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=120)
+    err = r.stderr.strip().splitlines()
+    assert r.returncode == 2
+    assert len(err) == 1 and "'notch_depth'" in err[0], err
+
+
+@pytest.mark.slow
+def test_bed_drop_floor_in_yade(tmp_path):
+    """A short run with bed_drop_x = 6 m: the floor is two boxes, the upper one's top at the block's
+    bottom face (z = 0) ending 6 m behind the front face, the lower one 10 m lower; the notch run
+    bonds exactly the particles left."""
+    r = run_scene("calving", tmp_path / "drop", "bed_drop_x=6", "t_end=0.02", "snapshots=[0]")
+    assert r.rc == 0, r.stderr[-2000:]
+    info = json.load(open(tmp_path / "drop" / "manifest.json"))["info"]
+    assert info["bed_drop"]["x_step_m"] == pytest.approx(30.25 - 6.0)
+    assert info["bed_drop"]["depth_m"] == 10.0
+    r = run_scene("calving", tmp_path / "notch", "notch_depth=6", "t_end=0.02", "snapshots=[0]", "porosity=0")
+    assert r.rc == 0, r.stderr[-2000:]
+    info = json.load(open(tmp_path / "notch" / "manifest.json"))["info"]
+    pk = block()
+    sub = lattice.subset(pk, ~front.notch_mask(pk.pos, A, 20.0, 6.0, 4.0))
+    assert info["particles"] == sub.n and info["bonds_initial"] == len(sub.bonds)
+
+
+def test_changes_page_bins_and_names():
+    """analysis/calving_changes.py: the doubling bins count every fragment once; a run's change in words."""
+    from analysis import calving_changes as cc
+    counts = np.array([1, 1, 1, 2, 3, 4, 7, 8, 15, 16, 900])
+    bins = cc.spectrum_bins(counts)
+    assert [b[:2] for b in bins[:4]] == [(1, 1), (2, 3), (4, 7), (8, 15)]
+    assert sum(b[2] for b in bins) == counts.size and bins[-1][1] >= counts.max()
+    assert cc.change_text({"notch_depth": 3.0, "notch_height": 4.0, "bed_drop_x": 0.0}) == "notch 3 x 4 m"
+    assert cc.change_text({}) == "none (paper)"
