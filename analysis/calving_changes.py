@@ -14,6 +14,7 @@ classified calving or partial at any snapshot; ``fig`` plots those spectra (frag
 size in the same bins, log-log, with Eq. 2's free fit over s >= 2 without the largest piece and
 the theory's s^-1.5).  Bad arguments: one line naming the parameter, exit 2.  Imports no YADE.
 """
+import json
 import math
 import os
 import sys
@@ -66,6 +67,16 @@ def analyse(run):
                          "fit": co.free_fit(fr.counts, fr.masses), "counts": np.asarray(fr.counts),
                          "masses": np.asarray(fr.masses)}
     return r
+
+
+def run_numbers(r):
+    """One run's outcome as plain numbers: its cell, the class at every snapshot and the late spectrum."""
+    late = r["late"]
+    return {"name": r["name"], "change": r["change"], "damping": r["damping"], "eps_c": r["eps_c"],
+            "seed": r["seed"], "classes": [[x["t"], x["class"]] for x in r["sequence"]],
+            "calving_at_any": any(x["class"] == "calving" for x in r["sequence"]),
+            "late": {k: late[k] for k in ("t", "bergs", "berg_fraction", "singles_fraction", "largest_fraction")
+                     if k in late}, "duration_s": r["duration_s"]}
 
 
 def sort_key(r):
@@ -186,6 +197,8 @@ def main(argv):
             os.makedirs(d, exist_ok=True)
         with open(kw["out"], "w") as f:
             f.write(page)
+        with open(os.path.splitext(kw["out"])[0] + ".json", "w") as f:    # the numbers, for make results
+            json.dump({"runs": [run_numbers(r) for r in results]}, f, indent=1)
     print(page)
     return 0
 

@@ -16,6 +16,8 @@ Reads (a missing study is reported as "not run", never guessed):
 * ``RUNS/slope/*/summary.json`` and ``manifest.json`` (and ``RUNS/slope/sweep.json`` for the
   surge-debris exponent of Fig. 3B): classes, critical anchored-fraction bracket, surge speed;
 * ``REPORT/stability.csv`` and ``REPORT/report_*.csv`` (+ ``report_meta.json``) if present;
+* ``REPORT/calving_changes.json`` (``make calving-changes``) and ``REPORT/weertman_slab.json``
+  (``make weertman``) if present;
 * every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
 
 Writes ``out`` (the results page), the block between ``<!-- status:begin -->`` and
@@ -33,6 +35,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
+from analysis import powerlaw_fit  # noqa: E402
 from engines.model import paper  # noqa: E402
 from engines.run import params as P  # noqa: E402
 
@@ -290,13 +293,14 @@ def calving(R):
             sp = (s.get("spectra") or {}).get(stage)
             if not sp:
                 continue
-            free = sp.get("free") or {}
             sizes = sp.get("sizes") or []
-            ones = sum(1 for x in sizes if x == 1) / len(sizes) if sizes else float("nan")
-            single[stage].append(ones)
+            if not sizes:
+                continue
+            c = powerlaw_fit.fit_spectrum(sizes, PAPER_TAU_CALVING)
+            single[stage].append(c.singles_frac)
+            tau = pm(c.free.tau, c.free.tau_err) if c.free else "–"
             rows.append([name, stage, f"{sp.get('t', float('nan')):.0f}", f"{dur:.1f}" if dur is not None else "–",
-                         sp.get("fragments", "–"), sp.get("largest", "–"),
-                         pm(free.get("tau", float("nan")), free.get("tau_err", float("nan"))), f"{100 * ones:.0f} %"])
+                         c.pieces, c.largest, f"{tau} ({c.n} pieces)", f"{100 * c.singles_frac:.0f} %"])
     pooled = {}
     fits = R.path("calving", "fits.md")
     if os.path.exists(fits):
@@ -305,9 +309,10 @@ def calving(R):
                 pooled[m.group(1)] = (float(m.group(2)), float(m.group(3)))
     md = ["## Calving (Figs. 2, 3A; `make fig2 fig3a`)", "",
           "`calving.py` at its defaults, one run per seed; fragment sizes early and at the end, with the free "
-          "maximum-likelihood fit of the paper's Eq. 2.", "",
+          "maximum-likelihood fit of the paper's Eq. 2 over the pieces of s ≥ 2, the largest left out "
+          "(`analysis/powerlaw_fit.fit_spectrum`).", "",
           table(["run", "stage", "t (s)", "calving duration (s)", "fragments", "largest", "free exponent",
-                 "single particles"], rows), ""]
+                 "single particles (share of the particles)"], rows), ""]
     head = []
     for stage in ("early", "late"):
         if stage in pooled:
@@ -322,8 +327,8 @@ def calving(R):
         head.append(f"duration {min(durs):.1f}–{max(durs):.1f} s")
     for stage in ("early", "late"):
         if single[stage]:
-            md.append(f"- Single-particle fragments, {stage}: {100 * min(single[stage]):.0f}–"
-                      f"{100 * max(single[stage]):.0f} % of the count.")
+            md.append(f"- Single particles, {stage}: {100 * min(single[stage]):.0f}–"
+                      f"{100 * max(single[stage]):.0f} % of the particles.")
     md += ["", f"Runs: `runs/calving/` ({R.state('calving')}; revision {R.revs('calving')})."]
     state = R.state("calving")
     if "early" in pooled:
@@ -497,13 +502,64 @@ def error_report(report):
 
 
 # ------------------------------------------------------------------ outputs
+def calving_changes(report):
+    doc = read_json(os.path.join(report, "calving_changes.json")) if report else None
+    if not doc or not doc.get("runs"):
+        return None
+    cells = {}
+    for r in doc["runs"]:
+        cells.setdefault((r["change"], r["damping"], r["eps_c"]), []).append(r)
+    lines, best = [], None
+    for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: str(kv[0])):
+        n = sum(1 for r in rs if r["calving_at_any"])
+        late = sum(1 for r in rs if r["classes"] and r["classes"][-1][1] == "calving")
+        e = ("%.0e" % eps).replace("e-0", "e-")
+        lines.append(f"- {change}, {damping}, ε_c = {e}: {n} of {len(rs)} seeds calve at some snapshot, "
+                     f"{late} still at the end.")
+        if change != "none (paper)" and n and (best is None or (late, n) > best[0]):
+            best = ((late, n), f"{change} ({damping}, ε_c {e}): {n}/{len(rs)} seeds calve, {late} at the end")
+    head = [best[1]] if best else []
+    md = ["## Calving with a changed geometry (`make calving-changes`)", "",
+          "The calving map's arresting cells with a waterline notch or a bed drop under the front; classes of "
+          "`analysis/calving_outcome.py` (issue 16's criteria) at every snapshot.", "", *lines, "",
+          "Table: `report/calving_changes.md`."]
+    total = sum(1 for r in doc["runs"] if r["calving_at_any"])
+    status = [["calving, changed geometry (`make calving-changes`)", "; ".join(head) or "no run calves",
+               "calves at the paper's parameters", f"{total} of {len(doc['runs'])} runs calve at some snapshot"]]
+    return "\n".join(md), status
+
+
+def weertman(report):
+    doc = read_json(os.path.join(report, "weertman_slab.json")) if report else None
+    if not doc or not doc.get("runs"):
+        return None
+    head, lines = [], []
+    for r in doc["runs"]:
+        if "steady_error" not in r:
+            continue
+        scheme = f"{r['relax_volume']} volume rule, flips {r['relax_flip']:g}"
+        lines.append(f"- {r['name']} ({scheme}, a = {r['a']:g} m): {pct(r['steady_error'])} against "
+                     f"e = A (ρ g H / 4)³" + (f"; FEM {pct(r['fem_rate'] / r['fem_e'] - 1)}" if "fem_rate" in r
+                                                 else "") + ".")
+        head.append(f"{pct(r['steady_error'])} ({scheme})")
+    fem = [r["fem_rate"] / r["fem_e"] - 1 for r in doc["runs"] if "fem_rate" in r]
+    if fem:
+        head.append(f"FEM {pct(fem[0])}")
+    md = ["## Spreading against Weertman's exact rate (`make weertman`)", "",
+          "A slab ten times wider than thick on a frictionless bed; true strain rate of its central half from "
+          "0.1 yr on.", "", *lines, "", "Table: `report/weertman_slab.md`."]
+    return "\n".join(md), [["creep: wide slab vs Weertman (`make weertman`)", "; ".join(head),
+                             "– (exact solution)", f"{len(doc['runs'])} runs"]]
+
+
 def results(runs, report):
     R = Runs(runs)
     parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
-    parts += [stability(report), error_report(report)]
+    parts += [stability(report), error_report(report), calving_changes(report), weertman(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
-             "stability (make stability)", "error report (make report)"]
+             "stability (make stability)", "error report (make report)", "calving changes (make calving-changes)",
+             "Weertman slab (make weertman)"]
     revs = {}
     for m in R.man.values():
         r = short_rev(m.get("git_revision"))
