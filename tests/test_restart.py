@@ -129,3 +129,16 @@ def test_adaptive_melt_period_resumes_bit_identically(tmp_path):
     assert r.rc == 0, r.stderr
     for f in OUTPUTS:
         assert r.read(f) == ref.read(f), f
+
+
+def test_extending_a_finished_run_adds_only_the_new_snapshots(tmp_path):
+    """A finished run extended to a larger t_end (restart=1) keeps its snapshots once each: the old
+    t_end, itself a requested snapshot time, is not written again."""
+    import pandas as pd
+    words = ["Lx=4", "Lz=4", "local_damping=0.2", "snapshots=[0.1,0.2]", "record_every=0.02"]
+    first = run_scene("block", tmp_path / "r", *words, "t_end=0.2")
+    assert first.rc == 0, first.stderr[-2000:]
+    again = run_scene("block", tmp_path / "r", *words, "t_end=0.3", "restart=1")
+    assert again.rc == 0, again.stderr[-2000:]
+    t = pd.read_csv(tmp_path / "r" / "snapshots" / "snapshots.csv")["t"].round(6).tolist()
+    assert t == sorted(set(t)) and len(t) == 3, t        # 0.1, 0.2 (the first t_end), 0.3

@@ -311,8 +311,9 @@ class Runner:
         snaps = sorted(set([s for s in p["snapshots"] if s <= t_end] + [t_end]))
         if not restarted:
             self.next_record = 0.0
-        else:   # snapshot times already passed were taken (or not asked for) by the first run
-            self.next_snap = sum(1 for s in snaps if s < O.time - 0.5 * dt)
+        else:   # snapshot times already passed were taken (or not asked for) by the first run; one at the
+            # restart time itself too (a checkpoint follows the snapshots of its step, the last one t_end's)
+            self.next_snap = sum(1 for s in snaps if s < O.time + 0.5 * dt)
         ck_dt = p["checkpoint_every"]
         next_ck = (math.floor(O.time / ck_dt + 1e-9) + 1) * ck_dt if ck_dt > 0 else math.inf
         check = p["check_every"]
