@@ -11,7 +11,7 @@ deps     = $(shell $(PY) -m engines.run.deps $(1))
 FIG     := figures
 RUNS    := runs
 
-.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k finite-strain mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
+.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k finite-strain weertman mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
 
 help:
 	@echo "make figures   every paper scene that exists, default resolution -> figures/"
@@ -24,12 +24,17 @@ help:
 	@echo "make glen      Glen's-law sweep (2D and 3D) -> figures/glen_law.png"
 	@echo "make creep-k   strain-rate error against the melt period K -> figures/creep_K_study.png"
 	@echo "make finite-strain  Glen's A at finite strain with the area rule and flips on and off -> report/finite_strain.md"
+	@echo "make weertman   a wide slab against Weertman's exact spreading rate (particles and FEM) -> report/weertman_slab.md"
 	@echo "make mpy-block a 1e5-particle 3D block under yade.mpy at 1-3 ranks -> report/mpy_block.md"
 	@echo "make fig4      Fig. 4: particle spreading vs full-Stokes FEM -> figures/fig4_spreading.png"
 	@echo "make stability stiff and extreme cases, judged -> report/stability.md"
 	@echo "make regress   golden values of every scene's headline numbers (pass/fail table; kernel=haswell|sandybridge)"
 	@echo "make regress-spread  re-measure which goldens are chaotic and their tolerances (dt moved by 1-3 ulp)"
 	@echo "make calving-map  outcome map of the calving block (arrest/calving/grinding over start, damping, eps_c, shear) -> report/calving_map.md"
+	@echo "make surge-study  P(surge | f) over more seeds, phase measure, Fig. 3B fit and surge speed -> report/surge_study.md"
+	@echo "make calving-changes  the map's arrest cells with a waterline notch or a bed drop under the front (issue 16) -> report/calving_changes.md"
+	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
+	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
 
 # Idempotent: checks the Debian packages and installs only what is missing.
 setup: $(STAMP)
@@ -98,6 +103,19 @@ $(RUNS)/finite_strain/.done: $(call deps,yade_scripts/glen_creep.py engines/run/
 report/finite_strain.md: $(RUNS)/finite_strain/.done $(call deps,analysis/finite_strain.py)
 	$(PY) analysis/finite_strain.py md=$@ fig=$(FIG)/finite_strain.png $(FS_RUNS)
 
+# make weertman: the analytic check of gravity-driven spreading.  A slab ten times wider than thick on a
+# frictionless bed stretches at Weertman's e = A (rho g H / 4)^3 away from its fronts; the particle runs of
+# data/weertman.table (spreading.py, with the finite-strain machinery on and off) and the FEM on the same slab
+# against it -> report/weertman_slab.md (not part of make figures: about 20 min per run).
+WEERTMAN_RUNS = $(shell sed -n "s/^\(W[^ ]*\) .*/runs\/weertman\/\1/p" data/weertman.table)
+.PHONY: weertman
+weertman: report/weertman_slab.md
+$(RUNS)/weertman/.done: $(call deps,yade_scripts/spreading.py engines/run/batch.py) data/weertman.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/weertman.table yade_scripts/spreading.py jobs=$(if $(jobs),$(jobs),2)
+	touch $@
+report/weertman_slab.md: $(RUNS)/weertman/.done $(call deps,analysis/weertman_slab.py)
+	$(PY) analysis/weertman_slab.py md=$@ fem=1 $(WEERTMAN_RUNS)
+
 # make mpy-block: YADE's MPI mode (yade.mpy) on one 100 800-particle elastic-brittle 3D block at 1, 2 and 3
 # ranks (rank 0 is mpy's master and holds no particles) -> report/mpy_block.md and .json (~30 min for two
 # repeats on 2 loaded cores).  make mpy-pyrunner: what the project's Python engines see and do under mpy.
@@ -137,6 +155,45 @@ $(RUNS)/calving_map/.done: $(call deps,yade_scripts/calving.py engines/run/batch
 	touch $@
 report/calving_map.md: $(RUNS)/calving_map/.done $(call deps,analysis/calving_outcome.py)
 	$(PY) analysis/calving_outcome.py $(CALVING_MAP_RUNS) out=$@ > /dev/null
+
+# make calving-changes: issue 16's smallest geometry changes (waterline notch, bed drop; yade_scripts/calving.py
+# notch_depth, notch_height, bed_drop_x, bed_drop_depth) on the map's arrest cells (paper start, D = 0.13 and
+# D = 0.258, eps_c = 1e-4, shear 0.35): the runs of data/calving_changes.table one at a time, then
+# report/calving_changes.md and figures/calving_changes_spectra.png (analysis/calving_changes.py:
+# calving_outcome's classes per run and cell, the spectra of the runs that broke up), with the map's
+# unchanged runs of those cells as the reference where make calving-map has made them.
+# Measured: 268-640 s a run (one core of a machine shared with two other runs), 11 runs, 83 min in all.
+CALVING_CHANGES_RUNS = $(shell sed -n "s/^\([A-Za-z][^ ]*_seed[0-9]*\) .*/runs\/calving_changes\/\1/p" data/calving_changes.table)
+CALVING_CHANGES_REF = $(wildcard $(RUNS)/calving_map/paper_D0.13_e1e-4_s0.35_seed* $(RUNS)/calving_map/paper_D0.258_e1e-4_s0.35_seed*)
+.PHONY: calving-changes
+calving-changes: report/calving_changes.md
+$(RUNS)/calving_changes/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving_changes.table data/calibration.json | setup
+	-$(PY) -m engines.run.batch data/calving_changes.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),1)
+	touch $@
+report/calving_changes.md: $(RUNS)/calving_changes/.done $(call deps,analysis/calving_changes.py)
+	$(PY) analysis/calving_changes.py $(CALVING_CHANGES_RUNS) $(CALVING_CHANGES_REF) out=$@ \
+		fig=$(FIG)/calving_changes_spectra.png > /dev/null
+
+# ---------------------------------------------------------------- 3D calving slab (issue 19)
+# make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in
+# 20 m of water, a = 1.5 m, local damping 0.321, t_end = 5 s), one at a time, then report/calving_3d.md and
+# figures/calving_3d.png (analysis/calving_3d.py: outcome class, cost, Eq. 2 fits with tau free and fixed at
+# 5/3, likelihood-ratio test at 1, 2 and 5 s), with the 2D runs of make fig2 (runs/calving/seed*) and the runs
+# of make calving-3d-checks (data/calving3d_checks.table, seed 1: a = 1 m to 3 s, and a = 1.5 m with C'-derived
+# damping to 2 s) beside them where they exist.  Measured: see report/calving_3d.md (cost table).
+CALVING_3D_RUNS := $(RUNS)/calving3d/seed1 $(RUNS)/calving3d/seed2 $(RUNS)/calving3d/seed3
+.PHONY: calving-3d calving-3d-checks
+calving-3d: report/calving_3d.md
+calving-3d-checks: $(RUNS)/calving3d_checks/.done
+$(RUNS)/calving3d/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving3d.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/calving3d.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),1)
+	touch $@
+$(RUNS)/calving3d_checks/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving3d_checks.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/calving3d_checks.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),1)
+	mkdir -p $(@D) && touch $@
+report/calving_3d.md: $(RUNS)/calving3d/.done $(call deps,analysis/calving_3d.py)
+	$(PY) analysis/calving_3d.py $(CALVING_3D_RUNS) $(wildcard $(RUNS)/calving/seed[0-9] $(RUNS)/calving3d_a1/seed1 \
+	  $(RUNS)/calving3d_dC/seed1) times=1,2,5 out=$@ fig=$(FIG)/calving_3d.png > /dev/null
 
 # ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
 # make fig4: the particle spreading run at spreading.py's defaults (a = 3 m, 110 particles, 7 physical
@@ -222,6 +279,32 @@ $(FIG)/fig7_kinetic_energy.png: $(SLOPE_DIR)/.done $(SLOPE_PLOT_DEPS)
 	$(SLOPE_PLOT) only=fig7
 $(FIG)/fig3b_surge_fragments.png: $(SLOPE_DIR)/.done $(SLOPE_PLOT_DEPS)
 	$(SLOPE_PLOT) only=fig3b
+# ---- surge study (issue 19): P(surge | f) with more seeds, the phase of each run from its largest fragment,
+# Fig. 3B's fit over s >= 2 with goodness of fit, the surge speed in m/day.  data/slope_seeds.table: seeds 3-5 at
+# f = 0.1, 0.15, 0.2 and seeds 1-3 at f = 0.05 (12 runs of yade_scripts/slope.py, default resolution only; 3-12 min
+# each, jobs=N to change the 2 at a time); with the default sweep's runs -> report/surge_study.md (+ .json) and
+# $(FIG)/surge_probability.png (analysis/surge_probability.py, no YADE, about 1 min).  Not part of make figures.
+SEEDS_DIR := $(RUNS)/slope_seeds
+.PHONY: surge-study slope-seeds
+slope-seeds: $(SEEDS_DIR)/.done
+$(SEEDS_DIR)/.done: $(call deps,yade_scripts/slope.py engines/run/batch.py) data/slope_seeds.table data/calibration.json | setup
+	-$(PY) -m engines.run.batch data/slope_seeds.table yade_scripts/slope.py jobs=$(or $(jobs),2)
+	touch $@
+surge-study: report/surge_study.md
+report/surge_study.md: $(SLOPE_DIR_default)/.done $(SEEDS_DIR)/.done $(call deps,analysis/surge_probability.py)
+	$(PY) analysis/surge_probability.py $(SLOPE_DIR_default) $(SEEDS_DIR) report=$@ figdir=$(FIG) \
+	  $(if $(wildcard $(RUNS)/slope_long),long=$(RUNS)/slope_long)
+# make slope-long: f = 0.1 seed 1 and f = 0.05 seed 1 continued from their t = 15 s checkpoints (copies in
+# runs/slope_long; on the 1000 m bed the calved debris leaves the domain near 27 s, which stops a run), about
+# 10 min each; reported by surge-study when present.
+.PHONY: slope-long
+slope-long: $(SLOPE_DIR_default)/.done $(SEEDS_DIR)/.done
+	rm -rf $(RUNS)/slope_long/f0.1_s1 $(RUNS)/slope_long/f0.05_s1 && mkdir -p $(RUNS)/slope_long
+	cp -a $(SLOPE_DIR_default)/f0.1_s1 $(SEEDS_DIR)/f0.05_s1 $(RUNS)/slope_long/
+	-CI=1 $(PY) yade_scripts/slope.py out=$(RUNS)/slope_long/f0.1_s1 restart=1 t_end=30 anchor_fraction=0.1 seed=1 \
+	  creep=1 'snapshots=[0,3.75,7.5,11.25,15,18.75,22.5,26.25]'
+	-CI=1 $(PY) yade_scripts/slope.py out=$(RUNS)/slope_long/f0.05_s1 restart=1 t_end=26.25 anchor_fraction=0.05 \
+	  seed=1 creep=1 'snapshots=[0,3.75,7.5,11.25,15,18.75,22.5]'
 
 # ---- results page (README status, report/results.md)
 # make results: report/results.md, the README's status block and docs/parameters.md from the outputs of
