@@ -16,8 +16,8 @@ Reads (a missing study is reported as "not run", never guessed):
 * ``RUNS/slope/*/summary.json`` and ``manifest.json`` (and ``RUNS/slope/sweep.json`` for the
   surge-debris exponent of Fig. 3B): classes, critical anchored-fraction bracket, surge speed;
 * ``REPORT/stability.csv`` and ``REPORT/report_*.csv`` (+ ``report_meta.json``) if present;
-* ``REPORT/calving_changes.json`` (``make calving-changes``) and ``REPORT/weertman_slab.json``
-  (``make weertman``) if present;
+* ``REPORT/calving_changes.json`` (``make calving-changes``), ``REPORT/weertman_slab.json``
+  (``make weertman``) and ``REPORT/surge_study.json`` (``make surge-study``) if present;
 * every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
 
 Writes ``out`` (the results page), the block between ``<!-- status:begin -->`` and
@@ -529,6 +529,30 @@ def calving_changes(report):
     return "\n".join(md), status
 
 
+def surge_study(report):
+    doc = read_json(os.path.join(report, "surge_study.json")) if report else None
+    if not doc or not doc.get("probability"):
+        return None
+    b = doc["probability"]["new"]["bracket"]
+    pooled = b["pooled_from"]
+    head = [f"surge bracket ({b['last_with_a_surge']:g}, {b['no_surge_from']:g}] by the largest piece's speed "
+            f"(r ≥ {doc['ratio']:g}): {pooled['surge']}/{pooled['n']} surge from f = {b['no_surge_from']:g}, "
+            f"P < {pooled['ci'][1]:.2f}"]
+    fit = doc.get("fig3b", {}).get("fits", {}).get("2", {}).get("power_law")
+    if fit:
+        head.append(f"Fig. 3B τ = {pm(fit['tau'], fit['tau_err'])} over s ≥ 2")
+    old = doc["probability"]["old"].get("bracket", {})
+    md = ["## Surge study (`make surge-study`)", "",
+          f"{len(doc['runs'])} creep runs of the slope sweep and its extra seeds; phase from the largest intact "
+          "piece's downslope speed against free sliding.", "", *["- " + h + "." for h in head]]
+    if old:
+        md.append(f"- By the old total-Ekin classes the bracket is ({old.get('last_with_a_surge', float('nan')):g}, "
+                  f"{old.get('no_surge_from', float('nan')):g}].")
+    md += ["", "Table: `report/surge_study.md`."]
+    return "\n".join(md), [["slope: surge probability (`make surge-study`)", "; ".join(head), "τ = 2.3",
+                             f"{len(doc['runs'])} runs, {doc['conf']:.0%} intervals"]]
+
+
 def weertman(report):
     doc = read_json(os.path.join(report, "weertman_slab.json")) if report else None
     if not doc or not doc.get("runs"):
@@ -555,11 +579,11 @@ def weertman(report):
 def results(runs, report):
     R = Runs(runs)
     parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
-    parts += [stability(report), error_report(report), calving_changes(report), weertman(report)]
+    parts += [stability(report), error_report(report), calving_changes(report), weertman(report), surge_study(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
              "stability (make stability)", "error report (make report)", "calving changes (make calving-changes)",
-             "Weertman slab (make weertman)"]
+             "Weertman slab (make weertman)", "surge study (make surge-study)"]
     revs = {}
     for m in R.man.values():
         r = short_rev(m.get("git_revision"))
