@@ -80,7 +80,8 @@ def run_numbers(r):
 
 
 def sort_key(r):
-    return (r["damping"].startswith("dashpot"), r["damping"], r["change"] != "none (paper)", r["change"], r["seed"])
+    return (r["damping"].startswith("dashpot"), r["damping"], r["eps_c"], r["change"] != "none (paper)", r["change"],
+            r["seed"])
 
 
 def render(results, others):
@@ -102,14 +103,14 @@ def render(results, others):
              "error; s0 in particles, n fragments fitted). Sequence: the class at every snapshot; most bergs: "
              "the snapshot with the largest berg mass (t: bergs, their mass, singles' mass). Wall: the run's "
              "wall time on one core of a shared machine.", "",
-             "| damping | change | seed | particles | class early | class late | bonds broken | first crack (s) "
+             "| damping | ε_c | change | seed | particles | class early | class late | bonds broken | first crack (s) "
              "| duration (s) | bergs late (mass) | singles late | largest late | τ early | τ late | sequence "
              "| most bergs (t: n, mass, singles) | wall (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         e, la = r["early"], r["late"]
         wall = "–" if r["wall_s"] is None else f"{r['wall_s']:.0f}"
-        lines.append(f"| {r['damping']} | {r['change']} | {r['seed']} | {r['particles']} | {e['class']} "
+        lines.append(f"| {r['damping']} | {r['eps_c']:g} | {r['change']} | {r['seed']} | {r['particles']} | {e['class']} "
                      f"({e['t']:.3g} s) | {la['class']} | {r['bonds_broken']}/{r['bonds_initial']} | "
                      f"{co._f(r['first_crack_s'], '.3g')} | {co._f(r['duration_s'], '.3g')} | {la['bergs']} "
                      f"({la['berg_fraction']:.1%}) | {la['singles_fraction']:.1%} | {la['largest_fraction']:.1%} | "
@@ -117,14 +118,14 @@ def render(results, others):
                      f"{co.peak_text(r['peak'])} | {wall} |")
     cells = OrderedDict()
     for r in results:
-        cells.setdefault((r["damping"], r["change"]), []).append(r)
+        cells.setdefault((r["damping"], r["eps_c"], r["change"]), []).append(r)
     lines += ["", "## Per cell: seeds in each class (late; early in brackets)", "",
-              "| damping | change | seeds | " + " | ".join(co.CLASSES) + " |",
-              "|---|---|---|" + "---|" * len(co.CLASSES)]
-    for (damp, change), rs in cells.items():
+              "| damping | ε_c | change | seeds | " + " | ".join(co.CLASSES) + " |",
+              "|---|---|---|---|" + "---|" * len(co.CLASSES)]
+    for (damp, eps, change), rs in cells.items():
         late = Counter(r["late"]["class"] for r in rs)
         early = Counter(r["early"]["class"] for r in rs)
-        lines.append(f"| {damp} | {change} | {','.join(str(r['seed']) for r in rs)} | "
+        lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | "
                      + " | ".join(f"{late.get(c, 0)} ({early.get(c, 0)})" for c in co.CLASSES) + " |")
     spec = [r for r in results if "spectrum" in r]
     if spec:
