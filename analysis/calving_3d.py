@@ -37,7 +37,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import calving_outcome, fragments, powerlaw_fit  # noqa: E402
-from analysis.run_folder import RunFolder, RunFolderError, as_argument, split_argv  # noqa: E402
+from analysis.run_folder import as_argument, split_argv  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -276,20 +276,8 @@ def render(results, pools, times, others):
 
 
 def check_runs(paths):
-    runs, others = [], []
-    for path in paths:
-        run = RunFolder(path)
-        with as_argument("RUN"):
-            if not os.path.isdir(path) or not run.is_run():
-                raise RunFolderError(f"{path} is not a run folder")
-            if run.manifest.get("scene") not in (None, "calving"):
-                raise RunFolderError(f"run {path} is not a calving run ({run.manifest.get('scene')})")
-            if not run.complete or not run.has_summary():
-                others.append((path, run.status))
-                continue
-            if len(run) == 0:
-                raise RunFolderError(f"run {path} has no snapshots")
-        runs.append(run)
+    """calving_outcome.check_runs (complete runs, and the others apart), and at least one complete run."""
+    runs, others = calving_outcome.check_runs(paths)
     if not runs:
         raise params.ParamError("RUN", "give at least one complete calving run folder")
     return runs, others

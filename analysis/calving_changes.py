@@ -110,8 +110,8 @@ def render(results, others):
     for r in results:
         e, la = r["early"], r["late"]
         wall = "–" if r["wall_s"] is None else f"{r['wall_s']:.0f}"
-        lines.append(f"| {r['damping']} | {r['eps_c']:g} | {r['change']} | {r['seed']} | {r['particles']} | {e['class']} "
-                     f"({e['t']:.3g} s) | {la['class']} | {r['bonds_broken']}/{r['bonds_initial']} | "
+        lines.append(f"| {r['damping']} | {r['eps_c']:g} | {r['change']} | {r['seed']} | {r['particles']} | "
+                     f"{e['class']} ({e['t']:.3g} s) | {la['class']} | {r['bonds_broken']}/{r['bonds_initial']} | "
                      f"{co._f(r['first_crack_s'], '.3g')} | {co._f(r['duration_s'], '.3g')} | {la['bergs']} "
                      f"({la['berg_fraction']:.1%}) | {la['singles_fraction']:.1%} | {la['largest_fraction']:.1%} | "
                      f"{co._fit_text(e['fit'])} | {co._fit_text(la['fit'])} | {co.seq_text(r['sequence'])} | "

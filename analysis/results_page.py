@@ -256,7 +256,8 @@ def creep_k(R):
     md = ["## Melt period K (`make creep-k`)", "",
           "2D creep test at the sweep's largest λ; strain rate relative to K = 1 "
           f"(default K = {k_def}, `melt_period`; adaptive rows: `melt_lambda_dt` = θ, the period set each pass so "
-          f"that the melt-weighted λ K Δt is θ" + (f"; the Fig. 4 run used θ = {th_def:g}" if th_def is not None else "")
+          f"that the melt-weighted λ K Δt is θ"
+          + (f"; the Fig. 4 run used θ = {th_def:g}" if th_def is not None else "")
           + ").", "",
           table(["K", "strain rate (1/s)", "error vs K = 1", "wall (s)", "creep engine share", "max λKΔt"], tab), ""]
     head = "–"
