@@ -249,7 +249,7 @@ report: setup
 # ---------------------------------------------------------------- slope and surge (issue 5)
 # Paper Figs. 5, 6, 7 and 3B from one sweep of the anchored fraction of the lower base
 # (data/slope_anchors.table: 18 runs of yade_scripts/slope.py, a = 2.5 m, t_end = 15 s, two at a time: 16 with
-# creep on, 55-65 s each alone, and 2 creep-off comparison runs; 9.5 min with jobs=2 on a fresh clone).
+# creep on, 132-255 s each in the sweep of runs/slope (two at a time, manifests), and 2 creep-off comparison runs).
 # fig5: the surging run with the least anchoring; fig6: the quiescent run with the most anchoring below 1;
 # fig7: Ekin(t) of every run, classified; fig3b: fragment sizes of the surging runs with the power-law fit.
 # SLOPE_FIDELITY=paper runs the same table at the paper's a = 1 m into runs/slope_paper (about 40x the cost).
