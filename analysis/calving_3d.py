@@ -18,7 +18,7 @@ Per run:
   (count and mass fraction) and the largest piece (particles and mass fraction) apart, and Eq. 2
   fitted by maximum likelihood (analysis/powerlaw_fit.fit_eq2) to the fragments of s >= 2 particles
   without the largest piece (by mass): free (tau, s0) and with tau fixed at the theory value; the
-  likelihood-ratio test of the fixed tau against the free fit (:func:`tau_test`, chi^2 with 1 dof).
+  likelihood-ratio test of the fixed tau against the free fit (powerlaw_fit.exponent_test, chi^2 with 1 dof).
 
 The same fits are made to the seeds of one group (dimension, particle diameter a, local damping
 from the manifest's info) pooled per time; groups are listed in the order of their first run on
@@ -28,7 +28,6 @@ the pooled Eq. 2 lines (theory exponent, and free) of each group of more than on
 a markdown page of the numbers; without it the page is printed.  Bad arguments: one line naming
 the parameter, exit 2.  Imports no YADE.
 """
-import dataclasses
 import math
 import os
 import sys
@@ -50,35 +49,6 @@ S_MIN = 2          # fits over fragments of at least this many particles
 
 
 # ------------------------------------------------------------------ maths
-def fit_sample(counts, masses=None):
-    """The sizes fitted: ``counts`` without the largest piece (by ``masses`` if given, else by count;
-    the first of equal ones) and without sizes below S_MIN.  Returns an int array."""
-    c = np.asarray(counts, dtype=np.int64)
-    if c.size == 0:
-        return c
-    k = int(np.argmax(np.asarray(masses, float) if masses is not None else c))
-    rest = np.delete(c, k)
-    return rest[rest >= S_MIN]
-
-
-def as_eq2(fit):
-    """The fit as a member of the Eq. 2 family: a power-law result (the likelihood's maximum at
-    s0 = inf, i.e. 1/s0 = 0, the family's boundary) is relabelled ``model="eq2"`` so that it counts
-    its 1/s0 as a fitted parameter; an Eq. 2 result is returned unchanged."""
-    return fit if fit.model == "eq2" else dataclasses.replace(fit, model="eq2")
-
-
-def tau_test(sizes, tau0, s_min=S_MIN):
-    """Eq. 2 fitted free and with tau fixed at ``tau0`` to the same sizes >= s_min, and the
-    likelihood-ratio test of tau = tau0 (powerlaw_fit.likelihood_ratio_test, 1 dof; a fit whose
-    optimum is at s0 = inf enters as the Eq. 2 fit on that boundary, :func:`as_eq2`).
-    Returns dict free, fixed (Eq2Fit) and lr (statistic, dof, p_value, delta_aic)."""
-    free = powerlaw_fit.fit_eq2(sizes, s_min=s_min)
-    fixed = powerlaw_fit.fit_eq2(sizes, tau=tau0, s_min=s_min)
-    lr = powerlaw_fit.likelihood_ratio_test(as_eq2(fixed), as_eq2(free))
-    return {"free": free, "fixed": fixed, "lr": lr}
-
-
 def cost(manifest):
     """Cost numbers of one run from its manifest: particles, bonds (initial), dt (s), steps,
     t_sim (s), wall_s, wall_per_sim_s (wall s per simulated s), steps_per_s, particle_steps_per_s,
@@ -98,15 +68,15 @@ def cost(manifest):
 
 def spectrum(counts, masses, tau0):
     """Numbers of one spectrum: calving_outcome.spectrum_numbers plus singles (count), the fitted
-    sample's size n_fit and :func:`tau_test` (key ``test``: None where it cannot be fitted)."""
+    sample's size n_fit and powerlaw_fit.exponent_test (key ``test``: None where it cannot be fitted)."""
     nums = calving_outcome.spectrum_numbers(counts, masses)
     nums["class"] = calving_outcome.classify(nums)
     nums["singles"] = int(np.sum(np.asarray(counts) == 1))
-    sample = fit_sample(counts, masses)
+    sample = powerlaw_fit.fit_sample(counts, masses, S_MIN)
     nums["n_fit"] = int(sample.size)
     nums["sample"] = sample
     try:
-        nums["test"] = tau_test(sample, tau0)
+        nums["test"] = powerlaw_fit.exponent_test(sample, tau0, S_MIN)
     except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
         nums["test"] = None
     return nums
@@ -134,8 +104,8 @@ def group_text(g):
 
 
 def pooled(results, group, j):
-    """tau_test of the fitted samples of all runs of one group (dimension, a, local damping) at time
-    index j (or None)."""
+    """powerlaw_fit.exponent_test of the fitted samples of all runs of one group (dimension, a, local
+    damping) at time index j (or None)."""
     rs = [r for r in results if r["group"] == group]
     if not rs:
         return None
@@ -143,7 +113,7 @@ def pooled(results, group, j):
     base = {"runs": len(rs), "n": int(sample.size), "sample": sample,
             "t": sorted({round(r["spectra"][j]["t"], 2) for r in rs})}
     try:
-        return {**base, **tau_test(sample, powerlaw_fit.theory_exponent(group[0]))}
+        return {**base, **powerlaw_fit.exponent_test(sample, powerlaw_fit.theory_exponent(group[0]), S_MIN)}
     except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
         return {**base, "free": None}
 

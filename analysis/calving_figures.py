@@ -122,10 +122,9 @@ def spectra(run, early_time):
 def pooled_fit(spectra_list, tau0, s_min=2):
     """Eq. 2 fitted (free and with tau = tau0) to the pieces of s >= s_min of several runs, each
     run's largest piece left out, with the likelihood-ratio test of tau = tau0: (free, fixed, p, n)."""
-    sample = np.concatenate([np.sort(np.asarray(c))[:-1] for c in spectra_list])
-    sample = sample[sample >= s_min]
-    free, fixed, _, p = powerlaw_fit.exponent_test(sample, tau0, s_min)
-    return free, fixed, p, int(sample.size)
+    sample = np.concatenate([powerlaw_fit.fit_sample(c, s_min=s_min) for c in spectra_list])
+    t = powerlaw_fit.exponent_test(sample, tau0, s_min)
+    return t["free"], t["fixed"], t["lr"]["p_value"], int(sample.size)
 
 
 def plot_fig3a(runs, path, table_path=None):
@@ -139,7 +138,7 @@ def plot_fig3a(runs, path, table_path=None):
     ys = []
     for k, run in enumerate(runs):
         run = RunFolder(run) if not isinstance(run, RunFolder) else run
-        man, par, summ = run.manifest, run.params, run.summary
+        par, summ = run.params, run.summary
         dim = par["dim"]
         tau = powerlaw_fit.theory_exponent(dim)
         sp = spectra(run, par["early_time"])

@@ -92,13 +92,10 @@ def classify(nums):
 def free_fit(counts, masses=None):
     """Eq. 2's free fit over fragments s >= 2 with the largest piece (by mass if given) left out:
     dict tau, tau_err, s0, s0_err, n (fragments fitted), or None where it cannot be fitted."""
-    c = np.asarray(counts, dtype=np.int64)
-    if c.size == 0:
+    if len(counts) == 0:
         return None
-    k = int(np.argmax(masses if masses is not None else c))
-    rest = np.delete(c, k)
     try:
-        f = powerlaw_fit.fit_eq2(rest, s_min=2)
+        f = powerlaw_fit.fit_eq2(powerlaw_fit.fit_sample(counts, masses, s_min=2), s_min=2)
     except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
         return None
     return {"tau": f.tau, "tau_err": f.tau_err, "s0": f.s0, "s0_err": f.s0_err, "n": f.n, "model": f.model}

@@ -26,7 +26,7 @@ is propagated from that of beta (delta method, s0_err = beta_err * s0**2).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.stats import chi2
@@ -412,36 +412,53 @@ class SpectrumFit:
                 f"τ = {self.tau0:.2f}: LR {self.lr_statistic:.2f}, p = {self.lr_p:.2g}")
 
 
+def fit_sample(counts, masses=None, s_min: int = 2) -> np.ndarray:
+    """The sizes a spectrum is fitted over: ``counts`` (particles per piece) without the largest piece
+    (by ``masses`` if given, else by count; the first of equal ones) and without sizes below s_min."""
+    c = np.asarray(counts, dtype=np.int64)
+    if c.size == 0:
+        return c
+    k = int(np.argmax(np.asarray(masses, float) if masses is not None else c))
+    rest = np.delete(c, k)
+    return rest[rest >= s_min]
+
+
+def as_eq2(fit: Eq2Fit) -> Eq2Fit:
+    """The fit as a member of the Eq. 2 family: a power-law result (the likelihood's maximum at
+    s0 = inf, i.e. 1/s0 = 0, the family's boundary) is relabelled ``model="eq2"`` so that it counts
+    its 1/s0 as a fitted parameter; an Eq. 2 result is returned unchanged."""
+    return fit if fit.model == "eq2" else replace(fit, model="eq2")
+
+
+def exponent_test(sample, tau0, s_min: int = 2) -> dict:
+    """Eq. 2 fitted to ``sample`` (sizes >= s_min) freely and with tau = tau0, and the
+    likelihood-ratio test of tau = tau0 (:func:`likelihood_ratio_test`, 1 dof: a fit whose optimum
+    is at s0 = inf enters as the Eq. 2 fit on that boundary, :func:`as_eq2`).  Returns a dict with
+    free, fixed (Eq2Fit) and lr (statistic, dof, p_value, delta_aic)."""
+    free = fit_eq2(sample, s_min=s_min)
+    fixed = fit_eq2(sample, tau=tau0, s_min=s_min)
+    return {"free": free, "fixed": fixed, "lr": likelihood_ratio_test(as_eq2(fixed), as_eq2(free))}
+
+
 def fit_spectrum(counts, tau0, s_min: int = 2) -> SpectrumFit:
     """Fit a fragment spectrum (sizes in particles, one per piece) the project's way: the single
     particles and the largest piece reported apart, Eq. 2 fitted by maximum likelihood to the
-    pieces of s >= ``s_min`` without the largest, freely and with tau = ``tau0``, and the
-    likelihood-ratio test of tau = tau0."""
-    c = np.sort(np.asarray(counts, dtype=np.int64))
+    pieces of s >= ``s_min`` without the largest (:func:`fit_sample`), freely and with tau = ``tau0``,
+    and the likelihood-ratio test of tau = tau0 (:func:`exponent_test`)."""
+    c = np.asarray(counts, dtype=np.int64)
     if c.size == 0:
         raise ValueError("empty spectrum")
-    total = int(c.sum())
-    rest = c[:-1]
-    sample = rest[rest >= s_min]
+    total, largest = int(c.sum()), int(c.max())
+    sample = fit_sample(c, s_min=s_min)
     dec = float(np.log10(sample.max() / s_min)) if sample.size else 0.0
-    base = dict(pieces=int(c.size), particles=total, largest=int(c[-1]), largest_frac=float(c[-1]) / total,
+    base = dict(pieces=int(c.size), particles=total, largest=largest, largest_frac=largest / total,
                 singles=int((c == 1).sum()), singles_frac=float((c == 1).sum()) / total, s_min=int(s_min),
                 n=int(sample.size), decades=dec, tau0=float(tau0))
     try:
         if sample.size < 3:
             raise ValueError(f"{sample.size} pieces to fit")
-        free, fixed, stat, p = exponent_test(sample, tau0, s_min)
+        t = exponent_test(sample, tau0, s_min)
     except (ValueError, RuntimeError, FloatingPointError) as e:
         return SpectrumFit(**base, error=str(e))
-    return SpectrumFit(**base, free=free, fixed=fixed, lr_statistic=stat, lr_p=p)
-
-
-def exponent_test(sample, tau0, s_min: int = 2):
-    """Eq. 2 fitted to ``sample`` (sizes >= s_min) freely and with tau = tau0, and the
-    likelihood-ratio test of tau = tau0: (free, fixed, statistic, p) with the statistic
-    2 (lnL_free - lnL_fixed) against chi^2 with 1 dof (both fits maximise over s0 >= 0, so a
-    free fit that falls back to the pure power law is still the nested maximum)."""
-    free = fit_eq2(sample, s_min=s_min)
-    fixed = fit_eq2(sample, tau=tau0, s_min=s_min)
-    stat = max(0.0, 2.0 * (free.loglik - fixed.loglik))
-    return free, fixed, stat, float(chi2.sf(stat, 1))
+    return SpectrumFit(**base, free=t["free"], fixed=t["fixed"], lr_statistic=t["lr"]["statistic"],
+                       lr_p=t["lr"]["p_value"])

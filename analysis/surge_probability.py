@@ -34,7 +34,7 @@ import os
 import sys
 
 import numpy as np
-from scipy import optimize, special, stats
+from scipy import special, stats
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import fragments, powerlaw_fit, slope_classify  # noqa: E402
@@ -563,7 +563,7 @@ def markdown(res):
                  f"{r['Ekin_end_J']:.3g} | {r['debris_share_end']:.3f} |")
     rr = res["ratio_same_classes"]
     L += ["", "Every threshold in " + (f"[{rr[0]:.3g}, {rr[1]:.3g}]" if rr else "(none)") + " of the slide ratio "
-          f"gives these classes (log grid 1e-3..1).  Old class -> new class: "
+          "gives these classes (log grid 1e-3..1).  Old class -> new class: "
           + ", ".join(f"{k}: {v}" for k, v in sorted(res["old_to_new"].items())) + ".", "",
           "Per class, ranges at t_end (min - max):", "",
           "| classification | class | runs | f | Ekin all (J) | E_L (J) | v_L (m/s) | r | debris share of Ekin |",
