@@ -52,15 +52,15 @@ S_MIN = 2          # fits over fragments of at least this many particles
 def cost(manifest):
     """Cost numbers of one run from its manifest: particles, bonds (initial), dt (s), steps,
     t_sim (s), wall_s, wall_per_sim_s (wall s per simulated s), steps_per_s, particle_steps_per_s,
-    restarted.  A run resumed with ``restart=1`` has the wall time of its last segment only in
-    its manifest: its rates are nan."""
+    restarted.  A manifest with ``segments`` has the wall time of all its segments; an older one
+    resumed with ``restart=1`` has its last segment's only, and its rates are nan."""
     info = manifest.get("info", {})
     n, steps = int(info["particles"]), int(manifest["steps"])
     wall, t_sim = float(manifest["wall_s"]), float(manifest["t_sim"])
     restarted = bool(manifest.get("parameters", {}).get("restart", {}).get("value", False))
-    ok = wall > 0 and not restarted
+    ok = wall > 0 and (not restarted or "segments" in manifest)
     return {"particles": n, "bonds": int(info["bonds_initial"]), "dt": manifest.get("dt"), "steps": steps,
-            "t_sim": t_sim, "wall_s": wall, "restarted": restarted,
+            "t_sim": t_sim, "wall_s": wall, "restarted": restarted, "wall_partial": not ok,
             "wall_per_sim_s": wall / t_sim if ok and t_sim > 0 else math.nan,
             "steps_per_s": steps / wall if ok else math.nan,
             "particle_steps_per_s": n * steps / wall if ok else math.nan}
@@ -207,7 +207,7 @@ def render(results, pools, times, others):
     for r in results:
         c = r["cost"]
         lines.append(f"| {r['name']} | {r['dim']} | {r['a']:g} | {r['damping']:.3g} | {c['particles']} | {c['bonds']} | {_g(c['dt'])} | "
-                     f"{c['steps']} | {c['t_sim']:.3g} | {c['wall_s']:.0f}{' (last segment, restart=1)' if c['restarted'] else ''} | "
+                     f"{c['steps']} | {c['t_sim']:.3g} | {c['wall_s']:.0f}{' (last segment, restart=1)' if c['restarted'] and c['wall_partial'] else ''} | "
                      f"{_g(c['wall_per_sim_s'])} | {_g(c['steps_per_s'])} | {_g(c['particle_steps_per_s'])} |")
     lines += ["", "## Outcome", "",
               "| run | dim | seed | class early | class late (t) | bonds broken | first crack (s) | duration (s) "

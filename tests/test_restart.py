@@ -142,3 +142,18 @@ def test_extending_a_finished_run_adds_only_the_new_snapshots(tmp_path):
     assert again.rc == 0, again.stderr[-2000:]
     t = pd.read_csv(tmp_path / "r" / "snapshots" / "snapshots.csv")["t"].round(6).tolist()
     assert t == sorted(set(t)) and len(t) == 3, t        # 0.1, 0.2 (the first t_end), 0.3
+
+
+def test_resumed_run_keeps_the_wall_time_of_every_segment(tmp_path):
+    """A run extended with restart=1 reports the wall time of both segments, not only the last,
+    and counts its segments."""
+    words = ["Lx=4", "Lz=4", "local_damping=0.2", "record_every=0.05"]
+    first = run_scene("block", tmp_path / "r", *words, "t_end=0.3")
+    assert first.rc == 0, first.stderr[-2000:]
+    w1, seg1 = first.manifest["wall_s"], first.manifest["segments"]
+    again = run_scene("block", tmp_path / "r", *words, "t_end=0.6", "restart=1")
+    assert again.rc == 0, again.stderr[-2000:]
+    m = again.manifest
+    assert m["segments"] == 2 and seg1 == 1
+    # the second segment stepped as long again (the same steps): the sum exceeds the first alone
+    assert m["wall_s"] > w1, (w1, m["wall_s"])

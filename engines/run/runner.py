@@ -64,6 +64,8 @@ class Runner:
         self.energy_sources = []    # callables returning extra energy that may enter [J]
         self.quiet = bool(os.environ.get("CI"))
         self.t0_wall = time.time()
+        self.wall_before = 0.0      # wall time of the earlier segments of a resumed run [s] (its checkpoint)
+        self.segments = 1           # this segment and the earlier ones it resumes
         self.status = "running"
         self.reason = None
         self.resumed = False        # set when resuming from a checkpoint
@@ -94,11 +96,18 @@ class Runner:
             "dt_limit": self.info.get("dt_limit"),
             "steps": int(O.iter) if O is not None else 0,
             "t_sim": float(O.time) if O is not None else 0.0,
-            "wall_s": round(time.time() - self.t0_wall, 3),
+            "wall_s": round(self.wall_total(), 3),
+            "segments": self.segments,
             "info": self.info,
             "outputs": ["manifest.json", "timeseries.csv", "snapshots/snapshots.csv", "summary.json"],
         }
         return m
+
+    def wall_total(self):
+        """Wall time of this run [s]: this segment's, plus the earlier segments' up to the
+        checkpoint this one resumed from (work a kill lost after its last checkpoint is redone,
+        and counted, here)."""
+        return self.wall_before + time.time() - self.t0_wall
 
     def write_manifest(self):
         write_json(os.path.join(self.out, "manifest.json"), self.manifest())
@@ -121,6 +130,8 @@ class Runner:
         self.rows, self.snap_index, self.next_snap = st["rows"], st["snap_index"], st["next_snap"]
         self.next_record, self._ts_cols = st["next_record"], st["cols"]
         self._ck_file = st["scene_file"]
+        self.wall_before = float(st.get("wall_s", 0.0))
+        self.segments = int(st.get("segments", 1)) + 1
 
     def bind(self, O, law, newton, masses, radius, ids):
         """Tell the runner what to measure: the Omega, the contact law, Newton,
@@ -277,6 +288,7 @@ class Runner:
               "rows": self.rows, "snap_index": self.snap_index, "next_snap": self.next_snap,
               "next_record": self.next_record, "cols": self._ts_cols,
               "parameters": {n: self.p[n] for n in self.table}, "info": self.info,
+              "wall_s": self.wall_total(), "segments": self.segments,
               "engines": extra_state()}
         path = os.path.join(self.out, "checkpoint.json")
         with open(path + ".tmp", "w") as f:
