@@ -39,7 +39,7 @@ def load_runs(dirs):
         try:
             rows.append({"run": d, "dim": p["dim"], "tau": s["tau_e_Pa"], "rate": s["eps_e_rate_per_s"],
                          "err": s["eps_e_rate_err"], "A_req": s["A_requested"], "A_raw": s["A_raw"],
-                         "mode": p["creep_mode"], "K": p["melt_period"],
+                         "mode": p["creep_mode"], "K": p["melt_period"], "energy": p.get("melt_energy", "full"),
                          "wall_s": m["wall_s"], "max_lambda_dt": s.get("max_lambda_dt")})
         except KeyError as e:
             raise RunFolderError(f"run {d} is not a glen_creep run (no {e.args[0]!r})") from None
@@ -100,6 +100,8 @@ def main(argv):
             rows = load_runs(dirs)
         if opts["calibrate"] and any(r["mode"] != "raw" for r in rows):
             raise params.ParamError("calibrate", "needs runs with creep_mode=raw")
+        if opts["calibrate"] and len({r["energy"] for r in rows}) > 1:
+            raise params.ParamError("calibrate", "needs runs of one melt_energy")
     except params.ParamError as e:
         params.fail(e)
     groups = {}
@@ -125,7 +127,7 @@ def main(argv):
         from engines.model import calibration
         creep = dict(calibration.load().get("creep", {}))
         for dim, f in fits.items():
-            creep[f"{dim}d"] = {
+            creep[calibration.creep_key(dim, f["runs"][0]["energy"])] = {
                 "c": f["c_measured"], "source": "make calibrate-creep: " + ", ".join(
                     f"tau={r['tau']:.3g} Pa c={r['rate'] / r['tau'] ** 3 / r['A_raw']:.3f}" for r in f["runs"])}
         calibration.update("creep", creep)

@@ -26,7 +26,7 @@ from engines.model import strain  # noqa: E402
 from engines.run import params, scene  # noqa: E402
 from engines.yade import creep, loading  # noqa: E402
 
-TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress"]
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress", "confining"]
                       + ["relax_volume", "relax_break_stretch", "relax_flip"],
                       Lx=16.0, Lz=16.0, Ly=8.0, floor="frictionless", g=0.0, t_end=20.0, A=2e-20,
                       melt_period=500, melt_lambda_dt=0.05)
@@ -49,7 +49,16 @@ def build(sim):
     z = pk.pos[:, 2]
     top = np.where(z > z.max() - 0.25 * pk.a)[0]
     area = pk.size[0] * pk.size[1]
-    loading.set_perm_force(O, top, (0, 0, -v["stress"] * area))
+    p = v["confining"]
+    loading.set_perm_force(O, top, (0, 0, -(v["stress"] + p) * area))
+    if p > 0:   # the side faces: the end particles of every row (two columns deep, rows staggered)
+        for ax in range(2 if pk.dim == 3 else 1):
+            side = pk.size[2] * pk.size[1 - ax]
+            for sign, ids in ((1, strain.face(pk.pos[:, [ax]], pk.a, "left")),
+                              (-1, strain.face(pk.pos[:, [ax]], pk.a, "right"))):
+                f = [0.0, 0.0, 0.0]
+                f[ax] = sign * p * side
+                loading.set_perm_force(O, ids, f)
     # the middle of the block, away from the loaded top and the floor
     lo, hi = pk.pos.min(0), pk.pos.max(0)
     c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
@@ -107,7 +116,7 @@ def summarize(sim):
     cr = sim.engines["creep"]
     b = ts["bonds"].to_numpy()
     half = t >= 0.5 * t[-1]
-    r.summary.update(stress_Pa=s, tau_e_Pa=tau, strain_rates={k: {"rate_per_s": a, "err": e} for k, (a, e) in
+    r.summary.update(stress_Pa=s, confining_Pa=v["confining"], tau_e_Pa=tau, strain_rates={k: {"rate_per_s": a, "err": e} for k, (a, e) in
                                                                  rates.items()},
                      eps_e_rate_per_s=ee, eps_e_rate_err=eerr, A_measured=ee / tau ** 3,
                      A_measured_err=eerr / tau ** 3, A_requested=v["A"], A_raw=cr.A_raw,

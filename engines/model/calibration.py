@@ -49,7 +49,13 @@ def hcp_entry(shear_ratio, alpha_kr, path=PATH):
     return None
 
 
-def creep_constant(dim, path=PATH):
-    """The creep lattice constant c = A_measured / A_raw for the dimension, or None."""
-    entry = load(path).get("creep", {}).get(f"{dim}d")
+def creep_key(dim, energy="full"):
+    """The creep section's key of a dimension and melt energy: 2d, 3d, 2d_deviatoric, 3d_deviatoric."""
+    return f"{dim}d" if energy == "full" else f"{dim}d_{energy}"
+
+
+def creep_constant(dim, energy="full", path=PATH):
+    """The creep lattice constant c = A_measured / A_raw for the dimension and melt energy
+    (``melt_energy``), or None."""
+    entry = load(path).get("creep", {}).get(creep_key(dim, energy))
     return None if entry is None else entry["c"]

@@ -4,7 +4,8 @@ gathers the arrays from YADE, calls these functions and writes the results back.
 Bonds are given as an (m, 2) integer array ``ij`` of particle ids (0 <= id < n) with
 per-bond arrays alongside it (same order).  Lengths are in m, forces in N, energies in J.
 
-* melting: a bond's elastic energy U (``bond_energy``), its melt rate
+* melting: a bond's elastic energy U (``bond_energy``; with the normal stretch less its share of
+  the local mean strain, ``deviatoric_stretch``, for ``melt_energy=deviatoric``), its melt rate
   lambda = 2 A_raw E^2 U / V (``creep_coefficient``, ``melt_rates``) and the probability
   1 - exp(-lambda Dt) that it melts in a pass of length Dt (``melt_probability``);
   refreezing of touching unbonded pairs at a fixed rate (``refreeze_probability``);
@@ -47,6 +48,21 @@ def bond_energy(fn2, fs2, mb2, mt2, kn, ks, kr, ktw):
     iktw = 0.5 / ktw if ktw > 0 else 0.0
     return (np.asarray(fn2, dtype=float) * ikn + np.asarray(fs2, dtype=float) * iks
             + np.asarray(mb2, dtype=float) * ikr + np.asarray(mt2, dtype=float) * iktw)
+
+
+def deviatoric_stretch(ij, stretch, n):
+    """Each bond's stretch less its share of the local mean strain [-]: s - (m_i + m_j) / 2, m_i the
+    mean stretch of particle i's bonds (the volumetric strain a melt keeps, relax_rest_overlaps).
+    A patch under a pressure alone has none; with ``melt_energy=deviatoric`` the melt rate comes
+    from the normal force kn a (this) instead of kn a s."""
+    ij = np.asarray(ij)
+    stretch = np.asarray(stretch, dtype=float)
+    if not len(ij):
+        return stretch
+    flat = ij.ravel()
+    cnt = np.maximum(np.bincount(flat, minlength=n), 1)
+    mean = np.bincount(flat, weights=np.repeat(stretch, 2), minlength=n) / cnt
+    return stretch - 0.5 * (mean[ij[:, 0]] + mean[ij[:, 1]])
 
 
 def melt_rates(energy, coef):

@@ -65,9 +65,10 @@ def check_creep(vals):
         raise ParamError("relax_volume", f"{vals['relax_volume']} is implemented for 2D (dim=2) only")
     if vals.get("relax_flip", 0.0) > 0 and (dim != 2 or vals["melt_mode"] != "relax"):
         raise ParamError("relax_flip", "flips are implemented for 2D (dim=2) relax mode only")
-    if vals["creep_mode"] == "calibrated" and calibration.creep_constant(dim) is None:
-        raise ParamError("creep_mode", f"no creep calibration for {dim}D in data/calibration.json "
-                                       "(run make calibrate-creep or use raw)")
+    energy = vals.get("melt_energy", "full")
+    if vals["creep_mode"] == "calibrated" and calibration.creep_constant(dim, energy) is None:
+        raise ParamError("creep_mode", f"no creep calibration for {dim}D, melt_energy={energy} in "
+                                       "data/calibration.json (run make calibrate-creep or use raw)")
 
 
 def check_floor(vals, micro):

@@ -277,6 +277,11 @@ P("melt_lambda_dt", float, 0.0, "-", "theta: > 0: after each pass the period is 
   "choice, measured by the creep K study (make creep-k, adaptive rows)", lo=0, hi=0.5)
 P("refreeze_rate", float, 0.01, "1/s", "lambda_f: rate at which touching unbonded pairs refreeze", "choice "
   "(slow against a 10-20 s calving event; test_refreezing_rate checks the rate)", lo=0, hi=1e6)
+P("melt_energy", str, "full", "-", "the bond energy U of a bond's melt rate lambda = 2 A E^2 U / V: full = all "
+  "of its elastic energy (the paper, Sect. 2); deviatoric = its normal force less the share of the local mean "
+  "strain (the mean stretch of its two particles' bonds, what a melt keeps), so that a pressure melts nothing "
+  "(Glen's law is pressure-independent)", "measured (a confined Glen test, p = 2.1 sigma: full creeps 6.8x "
+  "faster than unconfined; docs/notebook.md)", choices=("full", "deviatoric"))
 P("melt_mode", str, "relax", "-", "relax: a melted bond refreezes at once, releasing its deviatoric strain; "
   "break: it breaks (paper's rule; refreezes only while touching)", "choice (see engines/yade/creep.py)",
   choices=("relax", "break"))
@@ -296,6 +301,9 @@ P("creep_fracture", str, "pass", "-", "with creep: pass = bonds yield at their s
   "measured (engines/yade/creep.py: the law's kick broke 95 % of the slope's bonds)", choices=("pass", "law"))
 P("stress", float, 1e5, "Pa", "glen_creep: applied uniaxial compressive stress", "choice (below fracture)",
   lo=0, lo_open=True, hi=1e8)
+P("confining", float, 0.0, "Pa", "glen_creep: lateral compressive stress on the side faces, added to the axial "
+  "load as well (the deviator stays stress; Glen's law is independent of it)", "choice (a test of pressure "
+  "independence; the Weertman slab has p/tau up to 3)", lo=0, hi=1e8)
 # --- water ----------------------------------------------------------------------
 P("water", bool, False, "-", "add still water (buoyancy, drag) below water_level", "choice")
 P("water_level", float, 20.0, "m", "height of the water surface above the bed (block bottom at z=0)",
@@ -351,7 +359,8 @@ BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity", "strengt
 ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "friction",
        "contact_damping", "local_damping", "damp_gravity", "prestress", "dashpot"]
 ENV = ["g", "tilt", "floor", "floor_friction", "floor_kn", "floor_ks"]
-CREEP = ["A", "A_phys", "creep_mode", "melt_period", "melt_lambda_dt", "refreeze_rate", "melt", "melt_mode", "creep_fracture"]
+CREEP = ["A", "A_phys", "creep_mode", "melt_period", "melt_lambda_dt", "refreeze_rate", "melt", "melt_mode", "melt_energy",
+         "creep_fracture"]
 WATER = ["water_level", "rho_w", "drag_cd", "air_drag", "water_period"]
 SLOPE = ["bed_length", "anchor_top", "anchor_fraction", "anchor_count", "anchors", "anchor_friction",
          "overburden", "surge_speed"]

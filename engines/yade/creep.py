@@ -76,7 +76,8 @@ class Creep:
     name = "creep"
 
     def __init__(self, O, n, a, dim, rest_ref, stiffness, E, V, A, K, refreeze_rate, c=1.0, melt=True, seed=1,
-                 melt_mode="relax", volume="linear", break_stretch=0.0, fracture="pass", flip=0.0, lambda_dt=0.0):
+                 melt_mode="relax", volume="linear", break_stretch=0.0, fracture="pass", flip=0.0, lambda_dt=0.0,
+                 energy="full"):
         self.O = O
         self.n = n
         self.kn, self.ks, self.kr, self.ktw = stiffness
@@ -92,6 +93,7 @@ class Creep:
         self.refreeze_rate = refreeze_rate
         self.melt = melt
         self.melt_mode = melt_mode
+        self.energy = energy            # full | deviatoric: the normal stretch of the melt rate (model.deviatoric_stretch)
         self.rest_ref = rest_ref
         self.volume = volume            # relax: how the volumetric part is kept (linear | area | isotropic)
         self.break_stretch = break_stretch  # relax: a melted bond resting beyond a(1 + this) breaks (0: never)
@@ -130,7 +132,7 @@ class Creep:
         pk, mp = sim.setup.packing, sim.setup.micro
         mode = options.pop("mode", "calibrated")
         # calibrated: the constant exists (engines/run/checks.py refused the run otherwise)
-        c = calibration.creep_constant(pk.dim) if mode == "calibrated" else 1.0
+        c = calibration.creep_constant(pk.dim, options.get("energy", "full")) if mode == "calibrated" else 1.0
         V = pk.cell_volume * pk.n / max(1, sim.runner.info["bonds_initial"])
         return cls(sim.O, pk.n, pk.a, pk.dim, 2.0 * mp.radius, (mp.kn, mp.ks, mp.kr, mp.ktw), sim.vals["E"], V,
                    c=c, **options)
@@ -202,6 +204,9 @@ class Creep:
         unp_b, pen_b, alive = unp[keep], pen[keep], np.ones(len(keep), bool)
         lam_w = 0.0                     # the melt-weighted rate [1/s] (model.melt_weighted_rate)
         if bonds:
+            if self.energy == "deviatoric":   # (pen - unp = -a stretch; the local mean strain taken out)
+                fn2 = np.zeros(len(pen))
+                fn2[keep] = (self.kn * self.a * model.deviatoric_stretch(ij, (unp_b - pen_b) / self.a, n)) ** 2
             energy = model.bond_energy(fn2[keep], fs2[keep], np.array(mb2)[keep], np.asarray(mt2, dtype=float)[keep],
                                        self.kn, self.ks, self.kr, self.ktw)
             lam = model.melt_rates(energy, self.coef)
@@ -405,7 +410,7 @@ class Creep:
                 "relax_flip": self.flip_angle, "flipped": self.flipped,
                 "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
-                "max_lambda_dt": self.max_lam_dt}
+                "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy}
 
 
 def make_ductile(O, n):
@@ -431,7 +436,8 @@ def engine(sim):
     c = Creep.from_sim(sim, A=A, K=v["melt_period"], refreeze_rate=v["refreeze_rate"], melt=v["melt"],
                        mode=v["creep_mode"], seed=v["seed"], melt_mode=v["melt_mode"],
                        volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
-                       fracture=fracture, flip=v.get("relax_flip", 0.0), lambda_dt=v.get("melt_lambda_dt", 0.0))
+                       fracture=fracture, flip=v.get("relax_flip", 0.0), lambda_dt=v.get("melt_lambda_dt", 0.0),
+                       energy=v.get("melt_energy", "full"))
     runner = sim.py_engine(c)
     scale = A / v["A_phys"]
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
