@@ -29,6 +29,8 @@ def test_glen_law_fast(scene_runner, dim):
     for s in (1e5, 1.7e5, 3e5):
         r = scene_runner("glen_creep", *glen_words(s, dim), sub=f"s{s:g}")
         assert r.rc == 0, r.stderr
+        if s < 3e5:     # quasi-static: no inertia warning (at 3e5 Pa the ratio is 9.5 and A -8 %: warned)
+            assert "creep outruns" not in r.stderr
         runs.append(r.out)
     rows = glen_fit.load_runs(runs)
     f = glen_fit.fit(rows)
@@ -185,3 +187,19 @@ def test_exchange_breaks_only_long_separated_melted_bonds():
     pen = np.array([-0.1, 0.0, -0.1, -0.1])
     gone = creep.exchange_mask(np.array([0, 1, 2]), unp, pen, 1.0, 1.0, 0.3)
     assert gone.tolist() == [True, False, False]     # bond 3 did not melt
+
+
+def test_creep_faster_than_the_elastic_response_is_slowed_and_warned(scene_runner):
+    """Ten times the Glen sweep's A at its largest stress: the creep time (0.04 s) is 3 times the
+    block's elastic time L/c_p (0.015 s), so the block cannot follow its own creep.  Measured A is
+    then about half the asked one, and the engine says so (engines/model/creep.py
+    QUASI_STATIC_WARN)."""
+    A10 = 10 * A
+    r = scene_runner("glen_creep", "dim=2", "Lx=16", "Lz=16", "stress=3e5", f"A={A10}",
+                     f"t_end={4 / (A_RAW * 10 * E * 9e10):.4g}", "melt_period=5", "melt_lambda_dt=0")
+    assert r.rc == 0, r.stderr
+    assert "creep outruns the block's elastic response" in r.stderr, r.stderr[-2000:]
+    s = r.summary
+    assert s["A_measured"] < 0.7 * A10, s["A_measured"] / A10        # measured 0.53
+    ts = pd.read_csv(r.out + "/timeseries.csv")
+    assert ts["creep_time_ratio"].iloc[-1] < 10

@@ -28,6 +28,13 @@ AREA_STEP_MAX = 5e-5
 # Largest lambda*Dt (melt probability per pass, lambda in 1/s, Dt in s) of any bond above which
 # melting is under-counted enough for the engine to warn [-] (K study, README).
 LAMBDA_DT_WARN = 0.2
+# Smallest creep time 1/lambda_w (the melt-weighted rate) over the block's elastic response time L/c_p
+# below which the engine warns that the creep rate is inertia-limited [-].  Measured: the Glen sweep's 2D
+# block at 3e5 Pa has 9.5 and A -7.9 +- 2.8 % (30 and +2.9 % at 1.7e5 Pa), at ten times its A 2.8 and -47 %
+# (tests/test_creep.py); the Weertman slab (make weertman) at 1.3-5.4 is 23-65 points off its slowest
+# run's rate, while its deviatoric runs at 17.8 and 70 agree within 2.3 points.
+QUASI_STATIC_WARN = 10.0
+CREEP_RATIO_CAP = 1e9   # the ratio reported when nothing melts (a finite timeseries value) [-]
 RATIO_MIN = 0.25        # smallest rest-area ratio keep_area corrects by (degenerate triangles) [-]
 BREAK_TOL = 1e-9        # relative margin of the fracture criteria (a force held at its strength breaks) [-]
 

@@ -56,7 +56,7 @@ import numpy as np
 
 from ..model import calibration
 from ..model import creep as model
-from ..model.creep import AREA_STEP_MAX, LAMBDA_DT_WARN  # bounds of the maths, defined there
+from ..model.creep import AREA_STEP_MAX, CREEP_RATIO_CAP, LAMBDA_DT_WARN, QUASI_STATIC_WARN  # bounds of the maths, defined there
 from .block import ICE_LABEL, break_bond, particle_positions
 
 
@@ -77,7 +77,7 @@ class Creep:
 
     def __init__(self, O, n, a, dim, rest_ref, stiffness, E, V, A, K, refreeze_rate, c=1.0, melt=True, seed=1,
                  melt_mode="relax", volume="linear", break_stretch=0.0, fracture="pass", flip=0.0, lambda_dt=0.0,
-                 energy="full"):
+                 energy="full", t_elastic=0.0):
         self.O = O
         self.n = n
         self.kn, self.ks, self.kr, self.ktw = stiffness
@@ -124,6 +124,10 @@ class Creep:
         self.warned = False
         self.period_changes = 0    # changes of the adaptive period so far
         self.last_lam_w_dt = 0.0   # melt-weighted rate times Dt of the last pass (adaptive period)
+        self.t_elastic = t_elastic  # the block's elastic response time L / c_p [s] (0: not checked)
+        self.lam_w_avg = 0.0       # moving average of the melt-weighted rate over passes [1/s]
+        self.creep_ratio = CREEP_RATIO_CAP  # creep time 1 / lam_w_avg over t_elastic [-]
+        self.quasi_warned = False
 
     @classmethod
     def from_sim(cls, sim, **options):
@@ -134,8 +138,10 @@ class Creep:
         # calibrated: the constant exists (engines/run/checks.py refused the run otherwise)
         c = calibration.creep_constant(pk.dim, options.get("energy", "full")) if mode == "calibrated" else 1.0
         V = pk.cell_volume * pk.n / max(1, sim.runner.info["bonds_initial"])
+        c_p = sim.runner.info.get("p_wave_speed")
+        t_el = max(pk.size) / c_p if c_p else 0.0
         return cls(sim.O, pk.n, pk.a, pk.dim, 2.0 * mp.radius, (mp.kn, mp.ks, mp.kr, mp.ktw), sim.vals["E"], V,
-                   c=c, **options)
+                   c=c, t_elastic=t_el, **options)
 
     # -- one pass ------------------------------------------------------------------
     def step(self):
@@ -232,6 +238,8 @@ class Creep:
                 unp_b, gone = self.relax(bonds, hit, unp_b, pen_b, ij)
                 alive[gone] = False
             self.melted += len(hit)
+        if bonds:
+            self.check_quasi_static(lam_w)
         if self.lambda_dt > 0:
             self.last_lam_w_dt = lam_w * dt
             self.set_period(model.next_period(self.K, self.K_max, lam_w, O.dt, self.lambda_dt))
@@ -247,6 +255,21 @@ class Creep:
         self.loose = len(loose)
         self.passes += 1
         self.wall += time.perf_counter() - t0
+
+    def check_quasi_static(self, lam_w):
+        """Creep must be slow against the block's elastic response, or the rate is inertia-limited:
+        the creep time 1 / lam_w (moving average over passes, weight 0.1) over t_elastic; warns once
+        below QUASI_STATIC_WARN after the first 20 passes."""
+        self.lam_w_avg = lam_w if self.passes == 0 else 0.9 * self.lam_w_avg + 0.1 * lam_w
+        if self.t_elastic <= 0 or self.lam_w_avg <= 0:
+            return
+        self.creep_ratio = min(CREEP_RATIO_CAP, 1.0 / (self.lam_w_avg * self.t_elastic))
+        if self.passes >= 20 and self.creep_ratio < QUASI_STATIC_WARN and not self.quasi_warned:
+            self.quasi_warned = True
+            print(f"warning: creep outruns the block's elastic response at t={self.O.time:.4g} s: creep time "
+                  f"1/lambda_w = {1.0 / self.lam_w_avg:.3g} s is {self.creep_ratio:.2g} x the elastic time "
+                  f"L/c_p = {self.t_elastic:.3g} s (< {QUASI_STATIC_WARN:g}: the creep rate is inertia-limited); "
+                  f"lower A (slower simulated ice)", file=sys.stderr)
 
     def set_period(self, K):
         """Make K the period of this engine's PyRunner (the one labelled with its name; after a
@@ -380,7 +403,8 @@ class Creep:
                 "unp": [[a, b, u] for (a, b), u in self._unp.items()],
                 "refrozen": self.refrozen, "passes": self.passes, "loose": self.loose,
                 "last_max_lam_dt": self.last_max_lam_dt, "max_lam_dt": self.max_lam_dt, "K": self.K,
-                "period_changes": self.period_changes}
+                "period_changes": self.period_changes, "lam_w_avg": self.lam_w_avg,
+                "creep_ratio": self.creep_ratio, "quasi_warned": self.quasi_warned}
 
     def set_state(self, s):
         self.rng.bit_generator.state = s["rng"]
@@ -391,6 +415,9 @@ class Creep:
         self.flipped = s.get("flipped", 0)
         self.K = s.get("K", self.K)
         self.period_changes = s.get("period_changes", 0)
+        self.lam_w_avg = s.get("lam_w_avg", 0.0)
+        self.creep_ratio = s.get("creep_ratio", CREEP_RATIO_CAP)
+        self.quasi_warned = s.get("quasi_warned", False)
         self._tri_ref = {(int(p), int(q), int(r)): float(v) for p, q, r, v in s.get("tri_ref", [])}
         self._tri_key = None
         self._unp = {(int(a), int(b)): float(u) for a, b, u in s.get("unp", [])}
@@ -399,7 +426,7 @@ class Creep:
         return {"melted": self.melted, "refrozen": self.refrozen, "loose": self.loose, "exchanged": self.exchanged,
                 "flipped": self.flipped,
                 "fractured": self.fractured,
-                "lambda_dt_max": self.last_max_lam_dt,
+                "lambda_dt_max": self.last_max_lam_dt, "creep_time_ratio": self.creep_ratio,
                 **({"melt_period": self.K, "lambda_w_dt": self.last_lam_w_dt} if self.lambda_dt > 0 else {})}
 
     def report(self):
@@ -410,7 +437,7 @@ class Creep:
                 "relax_flip": self.flip_angle, "flipped": self.flipped,
                 "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
-                "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy}
+                "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy, "elastic_time_s": self.t_elastic}
 
 
 def make_ductile(O, n):
