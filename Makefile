@@ -83,6 +83,11 @@ $(FIG)/glen_law.png: $(RUNS)/glen/.done $(call deps,analysis/glen_fit.py)
 calibrate-creep: setup
 	$(PY) -m engines.run.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2 creep_mode=raw 'out=runs/glen_raw/{description}'
 	$(PY) analysis/glen_fit.py calibrate=1 $(patsubst runs/glen/%,runs/glen_raw/%,$(GLEN_RUNS))
+	# melt_energy=deviatoric: raw at A = 2e-20, the A_raw the calibrated sweep runs at (raw at the table's
+	# 8e-20 the 3e5 Pa point is inertia-limited: c 3.5 against 4.8 below it)
+	$(PY) -m engines.run.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2 creep_mode=raw A=2e-20 \
+	  melt_energy=deviatoric 'out=runs/glen_raw_deviatoric/{description}'
+	$(PY) analysis/glen_fit.py calibrate=1 $(patsubst runs/glen/%,runs/glen_raw_deviatoric/%,$(GLEN_RUNS))
 
 CREEPK_RUNS = $(shell sed -n "s/^\(k[0-9]*\|th[0-9.]*\) .*/runs\/creep_k\/\1/p" data/creep_k.table)
 creep-k: $(FIG)/creep_K_study.png
@@ -105,8 +110,9 @@ report/finite_strain.md: $(RUNS)/finite_strain/.done $(call deps,analysis/finite
 
 # make weertman: the analytic check of gravity-driven spreading.  A slab ten times wider than thick on a
 # frictionless bed stretches at Weertman's e = A (rho g H / 4)^3 away from its fronts; the particle runs of
-# data/weertman.table (spreading.py, with the finite-strain machinery on and off) and the FEM on the same slab
-# against it -> report/weertman_slab.md (not part of make figures: about 20 min per run).
+# data/weertman.table (spreading.py, with the finite-strain machinery on and off, at three simulated A, with each
+# melt energy, at a = 3 and 1.5 m) and the FEM on the same slab against it -> report/weertman_slab.md (not part
+# of make figures: 2-50 min per run, about 3 CPU-hours in all).
 WEERTMAN_RUNS = $(shell sed -n "s/^\(W[^ ]*\) .*/runs\/weertman\/\1/p" data/weertman.table)
 .PHONY: weertman
 weertman: report/weertman_slab.md

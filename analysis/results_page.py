@@ -559,22 +559,36 @@ def weertman(report):
     if not doc or not doc.get("runs"):
         return None
     head, lines = [], []
+    slowest = {}    # (scheme, energy, a) -> the smallest simulated A run: the status row's entry
+    for r in doc["runs"]:
+        if "steady_error" in r:
+            k = (r["relax_volume"], r["relax_flip"], r.get("melt_energy", "full"), r["a"])
+            if k not in slowest or r["A"] < slowest[k]["A"]:
+                slowest[k] = r
     for r in doc["runs"]:
         if "steady_error" not in r:
             continue
         scheme = f"{r['relax_volume']} volume rule, flips {r['relax_flip']:g}"
-        lines.append(f"- {r['name']} ({scheme}, a = {r['a']:g} m): {pct(r['steady_error'])} against "
+        energy = r.get("melt_energy", "full")
+        q = r.get("creep_time_ratio")
+        lines.append(f"- {r['name']} ({scheme}, melt energy {energy}, A = {r['A']:.2g}, creep/elastic time "
+                     f"{q:.2g}, a = {r['a']:g} m): {pct(r['steady_error'])} against "
                      f"e = A (ρ g H / 4)³" + (f"; FEM {pct(r['fem_rate'] / r['fem_e'] - 1)}" if "fem_rate" in r
                                                  else "") + ".")
-        head.append(f"{pct(r['steady_error'])} ({scheme})")
+        if r is slowest[(r["relax_volume"], r["relax_flip"], energy, r["a"])]:
+            short = r["relax_volume"] + ("+flips" if r["relax_flip"] > 0 else "")
+            head.append(f"{short}, {energy}, a {r['a']:g} m: {pct(r['steady_error'])}")
     fem = [r["fem_rate"] / r["fem_e"] - 1 for r in doc["runs"] if "fem_rate" in r]
     if fem:
         head.append(f"FEM {pct(fem[0])}")
     md = ["## Spreading against Weertman's exact rate (`make weertman`)", "",
-          "A slab ten times wider than thick on a frictionless bed; true strain rate of its central half from "
-          "0.1 yr on.", "", *lines, "", "Table: `report/weertman_slab.md`."]
+          "A slab ten times wider than thick on a frictionless bed; true strain rate of its central half over "
+          "the last two thirds of each run. The status row gives, for each scheme, melt energy and particle "
+          "size, the run at the slowest simulated ice (the largest creep time over the slab's elastic response "
+          "time; below about 15 the rate is inertia-limited).", "", *lines, "",
+          "Table: `report/weertman_slab.md`."]
     return "\n".join(md), [["creep: wide slab vs Weertman (`make weertman`)", "; ".join(head),
-                             "– (exact solution)", f"{len(doc['runs'])} runs"]]
+                             "– (exact solution)", f"{len(doc['runs'])} runs; each entry at its slowest simulated A"]]
 
 
 def results(runs, report):

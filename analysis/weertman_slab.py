@@ -39,7 +39,8 @@ from engines.model.constants import SECONDS_PER_YEAR  # noqa: E402
 from engines.run import params  # noqa: E402
 
 GLEN_N = 3.0
-STEADY_FROM_YR = 0.1   # physical years after which the intervals are averaged (the elastic start has relaxed)
+STEADY_FROM = 1.0 / 3.0   # fraction of a run's last output time after which its intervals are averaged
+#                           (the elastic start has relaxed: 0.1 yr of the 0.3 yr runs)
 PARAMS = {
     "md": params.Param("md", str, "", "-", "markdown report (empty: printed only)", "choice"),
     "fem": params.Param("fem", bool, False, "-", "also solve the FEM at t = 0 on each slab", "choice"),
@@ -52,6 +53,14 @@ PARAMS = {
 def weertman_rate(A, rho, g, H, n=GLEN_N):
     """e = A (rho g H / 4)^n [1/s] of a slab of thickness H [m] on a free-slip bed."""
     return A * (rho * g * H / 4.0) ** n
+
+
+def creep_time_ratio(A_raw, E, rho, g, H, W, p_wave_speed):
+    """The creep time 1/(A_raw E sigma^2) at sigma = rho g H / 2 (the uniaxial stress of the slab's
+    deviator, 2 tau) over the elastic response time W / c_p of the slab's width [-]: the glen_creep
+    sweep keeps it above 30 (its block's 16 m / c_p; faster creep is inertia-limited)."""
+    sigma = 0.5 * rho * g * H
+    return (1.0 / (A_raw * E * sigma ** 2)) / (W / p_wave_speed)
 
 
 def central_rate(x0, x1, dt):
@@ -103,9 +112,13 @@ def analyse(run, central):
         rows.append({"t0_yr": times[k - 1] * ratio / SECONDS_PER_YEAR, "t1_yr": times[k] * ratio / SECONDS_PER_YEAR,
                      "rate": rate, "rate_se": se, "thinning": -math.log(Hb / Ha) / dt, "analytic": e,
                      "H_m": 0.5 * (Ha + Hb), "strain": math.exp(rate * dt) - 1.0, "particles": int(inside.sum())})
+    creep = info.get("creep", {})
+    q = (creep_time_ratio(creep["A_raw"], par["E"], rho, g, size[2], size[0], info["p_wave_speed"])
+         if "A_raw" in creep and "p_wave_speed" in info else math.nan)
     return {"name": os.path.basename(os.path.normpath(run.path)), "rho": rho, "A": A, "W": size[0], "H": size[2],
             "A_phys": par["A_phys"], "g": g, "a": par["a"], "relax_volume": par["relax_volume"], "relax_flip": par["relax_flip"],
-            "status": run.status, "rows": rows}
+            "melt_energy": par.get("melt_energy", "full"), "creep_time_ratio": q,
+            "t_last_yr": times[-1] * ratio / SECONDS_PER_YEAR, "status": run.status, "rows": rows}
 
 
 def fem_central_rate(W, H, rho, g, A, cells):
@@ -121,24 +134,30 @@ def fem_central_rate(W, H, rho, g, A, cells):
 
 
 def report(results):
-    out = ["| run | a (m) | volume rule | flips | W × H (m) | interval (yr) | strain | particle rate (1/s) | "
-           "thinning rate (1/s) | Weertman e (1/s) | particle / e − 1 | FEM / e − 1 |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| run | a (m) | A (Pa⁻³ s⁻¹) | creep / elastic time | melt energy | volume rule | flips | W × H (m) | "
+           "interval (yr) | strain | particle rate (1/s) | thinning rate (1/s) | Weertman e (1/s) | particle / e − 1 "
+           "| FEM / e − 1 |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         for row in r["rows"]:
             fem = f"{100 * (r['fem_rate'] / r['fem_e'] - 1):+.1f} %" if "fem_rate" in r else "–"
-            out.append(f"| {r['name']} | {r['a']:g} | {r['relax_volume']} | {r['relax_flip']:g} | "
-                       f"{r['W']:.0f} × {r['H']:.1f} | {row['t0_yr']:.2f}–{row['t1_yr']:.2f} | "
+            out.append(f"| {r['name']} | {r['a']:g} | {r['A']:.2g} | {r['creep_time_ratio']:.2g} | {r['melt_energy']} | "
+                       f"{r['relax_volume']} | {r['relax_flip']:g} | "
+                       f"{r['W']:.0f} × {r['H']:.1f} | {row['t0_yr']:.4g}–{row['t1_yr']:.4g} | "
                        f"{100 * row['strain']:.2f} % | {row['rate']:.3e} ± {row['rate_se']:.1e} | "
                        f"{row['thinning']:.3e} | {row['analytic']:.3e} | "
                        f"{100 * (row['rate'] / row['analytic'] - 1):+.1f} % | {fem} |")
     out.append("")
     for r in results:
-        late = [row["rate"] / row["analytic"] - 1 for row in r["rows"] if row["t0_yr"] >= 0.99 * STEADY_FROM_YR]
+        t_from = STEADY_FROM * r["t_last_yr"]
+        late = [row["rate"] / row["analytic"] - 1 for row in r["rows"] if row["t0_yr"] >= 0.99 * t_from]
         if late:
             r["steady_error"] = float(np.mean(late))
-            out.append(f"- {r['name']}: {100 * r['steady_error']:+.1f} % against Weertman's rate from "
-                       f"{STEADY_FROM_YR:g} yr on (mean of {len(late)} intervals)"
+            r["steady_from_yr"] = t_from
+            out.append(f"- {r['name']} (A = {r['A']:.2g}, creep/elastic time {r['creep_time_ratio']:.2g}, "
+                       f"melt energy {r['melt_energy']}, {r['relax_volume']} volume rule, flips {r['relax_flip']:g}): "
+                       f"{100 * r['steady_error']:+.1f} % against Weertman's rate from "
+                       f"{t_from:.3g} yr on (mean of {len(late)} intervals)"
                        + (f"; the FEM on the same slab {100 * (r['fem_rate'] / r['fem_e'] - 1):+.1f} %."
                           if "fem_rate" in r else "."))
     return "\n".join(out)
@@ -152,8 +171,12 @@ def main(argv):
     except params.ParamError as e:
         params.fail(e)
     if opts["fem"]:
+        solved = {}     # one solve per slab (runs of the same geometry share it)
         for r in results:
-            r["fem_rate"], r["fem_e"] = fem_central_rate(r["W"], r["H"], r["rho"], r["g"], r["A_phys"], opts["cells"])
+            key = tuple(round(x, 9) for x in (r["W"], r["H"], r["rho"], r["g"], r["A_phys"]))
+            if key not in solved:
+                solved[key] = fem_central_rate(r["W"], r["H"], r["rho"], r["g"], r["A_phys"], opts["cells"])
+            r["fem_rate"], r["fem_e"] = solved[key]
     text = report(results)
     print(text)
     if opts["md"]:
@@ -161,7 +184,8 @@ def main(argv):
                 "A slab much wider than thick on a frictionless bed stretches, away from its fronts, at "
                 "e = A (ρ g H / 4)³ (Weertman 1957; derivation in `analysis/weertman_slab.py`). Particle runs: "
                 "`data/weertman.table` (`yade_scripts/spreading.py`, only the geometry changed, and the same "
-                "slab with the area rule and flips off). Rates are true rates of the central half of the slab; "
+                "slab with the area rule and flips off, then at slower simulated ice and with each melt energy). "
+                "Rates are true rates of the central half of the slab; "
                 "the FEM column is the full-Stokes solution at t = 0 on the same slab (its own end effects at "
                 "this width).\n\n")
         with open(opts["md"], "w") as f:
