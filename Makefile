@@ -27,6 +27,7 @@ help:
 	@echo "make weertman   a wide slab against Weertman's exact spreading rate (particles and FEM) -> report/weertman_slab.md"
 	@echo "make mpy-block a 1e5-particle 3D block under yade.mpy at 1-3 ranks -> report/mpy_block.md"
 	@echo "make fig4      Fig. 4: particle spreading vs full-Stokes FEM -> figures/fig4_spreading.png"
+	@echo "make fig4-variants  Fig. 4's block under other creep settings (deviatoric melt energy, slower ice) -> report/fig4_variants.md"
 	@echo "make stability stiff and extreme cases, judged -> report/stability.md"
 	@echo "make regress   golden values of every scene's headline numbers (pass/fail table; kernel=haswell|sandybridge)"
 	@echo "make regress-spread  re-measure which goldens are chaotic and their tolerances (dt moved by 1-3 ulp)"
@@ -121,6 +122,20 @@ $(RUNS)/weertman/.done: $(call deps,yade_scripts/spreading.py engines/run/batch.
 	touch $@
 report/weertman_slab.md: $(RUNS)/weertman/.done $(call deps,analysis/weertman_slab.py)
 	$(PY) analysis/weertman_slab.py md=$@ fem=1 $(WEERTMAN_RUNS)
+
+# make fig4-variants: Fig. 4's block under changed creep settings (data/fig4_variants.table: the deviatoric melt
+# energy with and without the finite-strain machinery, and a 4 times slower simulated ice), each against the
+# same FEM as make fig4 -> report/fig4_variants.md (not part of make figures: about 30 CPU-min).
+FIG4V_NAMES = $(shell sed -n "s/^\([A-Za-z0-9_.-]*\) .*'runs\/fig4_variants.*/\1/p" data/fig4_variants.table)
+.PHONY: fig4-variants
+fig4-variants: report/fig4_variants.md
+$(RUNS)/fig4_variants/.done: $(call deps,yade_scripts/spreading.py engines/run/batch.py) data/fig4_variants.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/fig4_variants.table yade_scripts/spreading.py jobs=$(if $(jobs),$(jobs),2)
+	touch $@
+report/fig4_variants.md: $(RUNS)/fig4_variants/.done $(FIG)/fig4_spreading.png $(call deps,analysis/fig4_variants.py analysis/spreading_compare.py)
+	for n in $(FIG4V_NAMES); do $(PY) analysis/spreading_compare.py run=$(RUNS)/fig4_variants/$$n/particles \
+	  out=$(RUNS)/fig4_variants/$$n fig=$(RUNS)/fig4_variants/$$n/fig4.png || exit 1; done
+	$(PY) analysis/fig4_variants.py md=$@ base=$(RUNS)/fig4 $(addprefix $(RUNS)/fig4_variants/,$(FIG4V_NAMES))
 
 # make mpy-block: YADE's MPI mode (yade.mpy) on one 100 800-particle elastic-brittle 3D block at 1, 2 and 3
 # ranks (rank 0 is mpy's master and holds no particles) -> report/mpy_block.md and .json (~30 min for two
