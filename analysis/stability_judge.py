@@ -37,7 +37,9 @@ no dashpot, 0.5 s) reaches max Ekin / budget = 1.000 at dt = 0.3 x the guard's
 limit and 1.013 at dt = the limit; every stable case of the matrix stays at or
 below 1.000 (the vibration cases at t = 0; the largest after t = 0 is 0.985),
 the gravity cases below 0.17.  The blown-up runs reach 1.32 (3D block at 1.5 x
-the limit) to 3e10, and the undamped vibration at 1.1 x the limit 2e3.
+the limit, before the guard bounded runs without open external work by this same budget,
+engines/run/guard.py available_energy; it is stopped now) to 3e10, and the undamped
+vibration at 1.1 x the limit 2e3.
 """
 import json
 import math

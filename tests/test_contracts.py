@@ -2,6 +2,7 @@
 import json
 import os
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -185,3 +186,31 @@ def test_crashed_run_is_marked_failed(tmp_path):
     m = json.load(open(out / "manifest.json"))
     assert m["status"] == "failed" and "RuntimeError" in m["reason"], m
     assert not (out / "summary.json").exists()
+
+
+def test_guard_stops_a_3d_blow_up_within_the_energy_available(scene_runner):
+    """The 3D cube at 1.5x the dt limit, undamped, breaks every bond in 0.05 s and ends with 1.32x
+    the kinetic energy it could have (the stability judge's budget; make stability called it MISSED
+    under the old bound, 2 M g x domain height + 10x the bond energy).  Without open external work
+    the guard bounds it by the energy available at t = 0 (guard.available_energy) and stops it."""
+    probe = scene_runner("block", "dim=3", "Lx=4", "Ly=4", "Lz=4", "t_end=0.001", sub="probe")
+    limit = probe.manifest["dt_limit"]
+    r = scene_runner("block", "dim=3", "Lx=4", "Ly=4", "Lz=4", "t_end=1.0", f"dt={1.5 * limit}",
+                     "allow_unstable_dt=1", "local_damping=0", sub="u")
+    assert r.rc == 3, r.stderr[-2000:]
+    assert "exceeds the bound" in r.stderr
+    assert r.manifest["info"]["energy_bound_rule"] == "available"
+    ok = scene_runner("block", "dim=3", "Lx=4", "Ly=4", "Lz=4", "t_end=0.3", f"dt={1.2 * limit}",
+                      "allow_unstable_dt=1", "local_damping=0", sub="s")
+    assert ok.rc == 0, ok.stderr[-2000:]
+
+
+def test_available_energy_is_the_potential_drop_to_the_box_floor():
+    from engines.run.guard import AVAILABLE_MARGIN, available_energy
+    m, g, h = np.array([2.0, 3.0]), 9.81, np.array([5.0, 1.0])
+    pos = np.column_stack([np.zeros(2), np.zeros(2), h])
+    e = available_energy(0.0, 0.0, 0.0, m, pos, (0, 0, -g), (-10, -1, 0), (10, 1, 20))
+    assert e == pytest.approx((1 + AVAILABLE_MARGIN) * g * (m * h).sum(), rel=1e-12)
+    # gravity tilted along +x: the low corner is the box's downslope end
+    e = available_energy(1.0, 2.0, 0.5, m, pos, (3.0, 0, -g), (-10, -1, 0), (10, 1, 20), extra=4.0)
+    assert e == pytest.approx((1 + AVAILABLE_MARGIN) * (7.5 + g * (m * h).sum() + 3.0 * 10 * m.sum()), rel=1e-12)

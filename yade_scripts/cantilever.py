@@ -27,6 +27,7 @@ def build(sim):
     loading.block_dofs(O, clamped, "xyzXYZ", pk.dim)
     tip = strain.face(pk.pos, pk.a, "right")
     loading.set_perm_force(O, tip, (0, 0, -v["tip_force"]))
+    sim.runner.open_work = True     # the tip load does work (the guard's energy accounting is open)
     # clamp face: mean of the outermost clamped particle of each row
     rows = np.round(pk.pos[clamped][:, 1:] / (0.25 * pk.a)).astype(int)
     faces = {}

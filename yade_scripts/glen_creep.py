@@ -50,6 +50,7 @@ def build(sim):
     top = np.where(z > z.max() - 0.25 * pk.a)[0]
     area = pk.size[0] * pk.size[1]
     p = v["confining"]
+    sim.runner.open_work = True     # the loads do work (the guard's energy accounting is open)
     loading.set_perm_force(O, top, (0, 0, -(v["stress"] + p) * area))
     if p > 0:   # the side faces: the end particles of every row (two columns deep, rows staggered)
         for ax in range(2 if pk.dim == 3 else 1):

@@ -28,6 +28,7 @@ def build(sim):
     for i, d in strain.transverse_anchor(pk.pos, left, pk.dim):
         loading.block_dofs(O, [i], d, pk.dim)
     area = pk.size[1] * pk.size[2]
+    sim.runner.open_work = True     # the load or the grips do work (the guard's energy accounting is open)
     L0 = float(pk.pos[right, 0].mean() - pk.pos[left, 0].mean())
     sim.area, sim.L0, sim.left, sim.right = area, L0, left, right
     if v["load"] == "static":

@@ -24,6 +24,24 @@ def energy_bound(ekin, eel, bond_energy_max, total_mass, g, extent, extra=0.0, p
     return 10.0 * (ekin + eel + bond_energy_max) + 2.0 * total_mass * g * extent + extra + floor
 
 
+AVAILABLE_MARGIN = 0.1   # relative allowance on the available energy for the integration error [-] (the
+#                          stability judge's MARGIN: an undamped vibration reaches 1.013 of it at the dt limit)
+
+
+def available_energy(ekin, eel, prestress, mass, pos, gravity, lo, hi, extra=0.0):
+    """The most kinetic energy a run without open external work can reach [J]: (1 + AVAILABLE_MARGIN)
+    times what it has at start (kinetic ``ekin``, elastic ``eel``, a prestress's ``prestress``) plus
+    what gravity can release while every particle stays in the box (lo, hi) (sum_i m_i g.(c - p_i),
+    c the box corner lowest in gravity's potential) plus what scene engines declare (``extra``).
+    Local damping, drag, dashpots, fracture and melting only remove energy; a scene whose loads or
+    grips do work (permanent forces, prescribed velocities) or whose rest lengths change (creep) is
+    judged by energy_bound alone."""
+    g = np.asarray(gravity, dtype=float)
+    corner = np.where(g > 0, np.asarray(hi, dtype=float), np.asarray(lo, dtype=float))
+    release = float((np.asarray(mass, dtype=float)[:, None] * g[None, :] * (corner[None, :] - np.asarray(pos))).sum())
+    return (1.0 + AVAILABLE_MARGIN) * (ekin + eel + prestress + max(release, 0.0) + extra)
+
+
 def check_energy(ekin, bound, t, where, dt):
     """Stop on a non-finite kinetic energy or one above the bound."""
     if not math.isfinite(ekin):

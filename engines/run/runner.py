@@ -37,7 +37,7 @@ import numpy as np
 
 from .outputs import check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default, write_json
 from ..model.graph import components
-from .guard import Unstable, check_domain, check_energy, check_record, energy_bound
+from .guard import Unstable, available_energy, check_domain, check_energy, check_record, energy_bound
 from ..yade import env as yade_env
 from ..yade.block import particle_positions
 
@@ -62,6 +62,7 @@ class Runner:
         self.summary = {}
         self.info = {}              # derived quantities for the manifest
         self.energy_sources = []    # callables returning extra energy that may enter [J]
+        self.open_work = False      # loads, grips or creep do work the guard cannot count (guard.available_energy)
         self.quiet = bool(os.environ.get("CI"))
         self.t0_wall = time.time()
         self.wall_before = 0.0      # wall time of the earlier segments of a resumed run [s] (its checkpoint)
@@ -332,7 +333,7 @@ class Runner:
         if restarted:
             e_bound = self.info["energy_bound_J"]   # (the law is not callable before a step)
         else:
-            e_bound = self.info["energy_bound_J"] = self.energy_bound()
+            e_bound = self.info["energy_bound_J"] = self.energy_bound(domain)
         self.e_bound = e_bound
         last_print = time.time()
         start_wall, start_iter = time.time(), O.iter
@@ -376,12 +377,32 @@ class Runner:
             self.progress(start_wall, start_iter, t_end)
         return self
 
-    def energy_bound(self):
-        """The guard's kinetic-energy bound for this run [J] (engines/run/guard.py)."""
-        return energy_bound(float(self.utils.kineticEnergy()), float(self.law.elasticEnergy()),
-                            self.info.get("bond_energy_max_J", 0.0), self.total_mass,
-                            np.linalg.norm(np.asarray(self.newton.gravity)), self.domain_extent,
-                            sum(f() for f in self.energy_sources), self.info.get("p_wave_speed", 1000.0))
+    def energy_bound(self, domain=None):
+        """The guard's kinetic-energy bound for this run [J] (engines/run/guard.py): energy_bound, or,
+        in a run without open external work inside a known box, the smaller available_energy."""
+        ek, el = float(self.utils.kineticEnergy()), float(self.law.elasticEnergy())
+        extra = sum(f() for f in self.energy_sources)
+        loose = energy_bound(ek, el, self.info.get("bond_energy_max_J", 0.0), self.total_mass,
+                             np.linalg.norm(np.asarray(self.newton.gravity)), self.domain_extent,
+                             extra, self.info.get("p_wave_speed", 1000.0))
+        self.info["energy_bound_rule"] = "loose"
+        if self.open_work or domain is None:
+            return loose
+        kn = self.info.get("micro", {}).get("kn", 0.0)
+        fp = self.info.get("prestress_bond_force_max_N", 0.0)
+        pre = self.info.get("bonds_initial", 0) * 0.5 * fp ** 2 / kn if kn > 0 else 0.0
+        pos = self.positions()
+        lo = np.array(domain[0], dtype=float)
+        if self.p.get("floor", "none") != "none":   # the floor's top, not the domain's allowance for sinking into it
+            lo[2] = float((pos[:, 2] - self.radius).min())
+            if self.p.get("bed_drop_x", 0.0) > 0:
+                lo[2] -= self.p["bed_drop_depth"]
+        tight = available_energy(ek, el, pre, self.mass, pos, self.newton.gravity, lo, domain[1], extra)
+        floor = 1e-9 * self.total_mass * self.info.get("p_wave_speed", 1000.0) ** 2   # a block at rest
+        if tight + floor < loose:
+            self.info["energy_bound_rule"] = "available"
+            return tight + floor
+        return loose
 
     def check(self, e_bound, domain):
         O = self.O

@@ -466,6 +466,7 @@ def engine(sim):
                        fracture=fracture, flip=v.get("relax_flip", 0.0), lambda_dt=v.get("melt_lambda_dt", 0.0),
                        energy=v.get("melt_energy", "full"))
     runner = sim.py_engine(c)
+    sim.runner.open_work = True     # rest lengths change: the guard's energy accounting is open
     scale = A / v["A_phys"]
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
     sim.runner.info["creep"] = c.report()
