@@ -113,13 +113,11 @@ def relax_rest_overlaps(ij, hit, unp, pen, a, n, dim, remove_trace=True):
     creep strain is deviatoric (incompressible ice); without it (``relax_volume=area``) keep_area
     keeps the volume instead."""
     ij = np.asarray(ij)
-    stretch = (unp - pen) / a
-    flat = ij.ravel()
-    cnt = np.maximum(np.bincount(flat, minlength=n), 1)
-    mean = np.bincount(flat, weights=np.repeat(stretch, 2), minlength=n) / cnt
     delta = np.zeros(len(ij))
-    delta[hit] = stretch[hit] - 0.5 * (mean[ij[hit, 0]] + mean[ij[hit, 1]])
+    delta[hit] = deviatoric_stretch(ij, (unp - pen) / a, n)[hit]
     if remove_trace:
+        flat = ij.ravel()
+        cnt = np.maximum(np.bincount(flat, minlength=n), 1)
         trace = dim * np.bincount(flat, weights=np.repeat(delta, 2), minlength=n) / cnt
         delta -= 0.5 * (trace[ij[:, 0]] + trace[ij[:, 1]]) / dim
     return unp - delta * a

@@ -63,6 +63,7 @@ class Runner:
         self.info = {}              # derived quantities for the manifest
         self.energy_sources = []    # callables returning extra energy that may enter [J]
         self.open_work = False      # loads, grips or creep do work the guard cannot count (guard.available_energy)
+        self.floor_top = None       # z of the floor's top [m] (Setup.floor_top), set with the domain
         self.quiet = bool(os.environ.get("CI"))
         self.t0_wall = time.time()
         self.wall_before = 0.0      # wall time of the earlier segments of a resumed run [s] (its checkpoint)
@@ -388,16 +389,11 @@ class Runner:
         self.info["energy_bound_rule"] = "loose"
         if self.open_work or domain is None:
             return loose
-        kn = self.info.get("micro", {}).get("kn", 0.0)
-        fp = self.info.get("prestress_bond_force_max_N", 0.0)
-        pre = self.info.get("bonds_initial", 0) * 0.5 * fp ** 2 / kn if kn > 0 else 0.0
-        pos = self.positions()
         lo = np.array(domain[0], dtype=float)
-        if self.p.get("floor", "none") != "none":   # the floor's top, not the domain's allowance for sinking into it
-            lo[2] = float((pos[:, 2] - self.radius).min())
-            if self.p.get("bed_drop_x", 0.0) > 0:
-                lo[2] -= self.p["bed_drop_depth"]
-        tight = available_energy(ek, el, pre, self.mass, pos, self.newton.gravity, lo, domain[1], extra)
+        if self.floor_top is not None:      # the floor's top, not the domain's allowance for sinking into it
+            lo[2] = self.floor_top
+        tight = available_energy(ek, el, self.info.get("prestress_energy_max_J", 0.0), self.mass, self.positions(),
+                                 self.newton.gravity, lo, domain[1], extra)
         floor = 1e-9 * self.total_mass * self.info.get("p_wave_speed", 1000.0) ** 2   # a block at rest
         if tight + floor < loose:
             self.info["energy_bound_rule"] = "available"

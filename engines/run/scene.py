@@ -89,6 +89,7 @@ def begin(run, setup, st, engines, build=None):
         sim.start(build, engines)
     lo, hi, extent = setup.domain()
     run.domain_extent = extent
+    run.floor_top = setup.floor_top()
     return sim, (lo, hi)
 
 
@@ -134,7 +135,8 @@ class Sim:
         if m > 0:    # mean square of the strength factors
             r.info["bond_energy_max_J"] *= math.gamma(1 + 2 / m) / math.gamma(1 + 1 / m) ** 2
         # energy stored by a prestress is released too
-        r.info["bond_energy_max_J"] += nb * 0.5 * r.info.get("prestress_bond_force_max_N", 0.0) ** 2 / mp.kn
+        r.info["prestress_energy_max_J"] = nb * 0.5 * r.info.get("prestress_bond_force_max_N", 0.0) ** 2 / mp.kn
+        r.info["bond_energy_max_J"] += r.info["prestress_energy_max_J"]
         if build:
             build(self)
         self.set_engines(engines(self))

@@ -58,6 +58,16 @@ class Setup:
             self.damping = material.local_damping_from_contact_damping(vals["contact_damping"], self.micro.kn,
                                                                        self.micro.mass)
 
+    def floor_top(self):
+        """z of the floor's top [m]: the lowest particle bottom at start, less the bed drop's depth
+        where the floor continues lower (``bed_drop_x``); None without a floor.  The lowest point
+        gravity can bring a particle to (the guard's available energy)."""
+        v = self.vals
+        if v["floor"] == "none":
+            return None
+        z = float((self.packing.pos[:, 2] - self.micro.radius).min())
+        return z - v["bed_drop_depth"] if v.get("bed_drop_x", 0.0) > 0 else z
+
     def domain(self):
         """Box no particle may leave, and the height over which gravity can do work.
 

@@ -211,9 +211,10 @@ class Creep:
         lam_w = 0.0                     # the melt-weighted rate [1/s] (model.melt_weighted_rate)
         if bonds:
             if self.energy == "deviatoric":   # (pen - unp = -a stretch; the local mean strain taken out)
-                fn2 = np.zeros(len(pen))
-                fn2[keep] = (self.kn * self.a * model.deviatoric_stretch(ij, (unp_b - pen_b) / self.a, n)) ** 2
-            energy = model.bond_energy(fn2[keep], fs2[keep], np.array(mb2)[keep], np.asarray(mt2, dtype=float)[keep],
+                fn2_b = (self.kn * self.a * model.deviatoric_stretch(ij, (unp_b - pen_b) / self.a, n)) ** 2
+            else:
+                fn2_b = fn2[keep]
+            energy = model.bond_energy(fn2_b, fs2[keep], np.array(mb2)[keep], np.asarray(mt2, dtype=float)[keep],
                                        self.kn, self.ks, self.kr, self.ktw)
             lam = model.melt_rates(energy, self.coef)
             self.last_max_lam_dt = float(lam.max() * dt)
@@ -238,7 +239,6 @@ class Creep:
                 unp_b, gone = self.relax(bonds, hit, unp_b, pen_b, ij)
                 alive[gone] = False
             self.melted += len(hit)
-        if bonds:
             self.check_quasi_static(lam_w)
         if self.lambda_dt > 0:
             self.last_lam_w_dt = lam_w * dt
