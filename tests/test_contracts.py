@@ -214,3 +214,14 @@ def test_available_energy_is_the_potential_drop_to_the_box_floor():
     # gravity tilted along +x: the low corner is the box's downslope end
     e = available_energy(1.0, 2.0, 0.5, m, pos, (3.0, 0, -g), (-10, -1, 0), (10, 1, 20), extra=4.0)
     assert e == pytest.approx((1 + AVAILABLE_MARGIN) * (7.5 + g * (m * h).sum() + 3.0 * 10 * m.sum()), rel=1e-12)
+
+
+def test_a_block_failing_under_its_dead_load_is_not_called_unstable(scene_runner):
+    """A soft block (E = 1e8 Pa, strength E eps_c = 3e4 Pa) under a 3e5 Pa dead load fractures and
+    collapses: its kinetic energy comes from the load's work, which the guard's bound did not count,
+    and it was stopped as unstable at t = 0.54 s (4.2e5 J over a 4.14e5 J bound).  glen_creep now
+    declares the most work its loads can do inside the domain, so the physical failure runs on."""
+    r = scene_runner("glen_creep", "dim=2", "Lx=16", "Lz=16", "stress=3e5", "A=8e-20", "E=1e8", "t_end=0.7",
+                     "melt_period=20")
+    assert r.rc == 0, r.stderr[-2000:]
+    assert r.summary["bonds_mean_second_half"] < 0.8 * r.summary["bonds_initial"]   # measured 495 of 797

@@ -60,6 +60,9 @@ def build(sim):
                 f = [0.0, 0.0, 0.0]
                 f[ax] = sign * p * side
                 loading.set_perm_force(O, ids, f)
+    # the most work the dead loads can do while their particles stay in the domain (the guard's bound)
+    load = (v["stress"] + p) * area + (2 * p * sum(pk.size[2] * pk.size[1 - ax] for ax in range(2 if pk.dim == 3 else 1)))
+    sim.runner.energy_sources.append(lambda: 2.0 * load * sim.runner.domain_extent)
     # the middle of the block, away from the loaded top and the floor
     lo, hi = pk.pos.min(0), pk.pos.max(0)
     c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)

@@ -32,7 +32,9 @@ LAMBDA_DT_WARN = 0.2
 # below which the engine warns that the creep rate is inertia-limited [-].  Measured: the Glen sweep's 2D
 # block at 3e5 Pa has 9.5 and A -7.9 +- 2.8 % (30 and +2.9 % at 1.7e5 Pa), at ten times its A 2.8 and -47 %
 # (tests/test_creep.py); the Weertman slab (make weertman) at 1.3-5.4 is 23-65 points off its slowest
-# run's rate, while its deviatoric runs at 17.8 and 70 agree within 2.3 points.
+# run's rate, while its deviatoric runs at 17.8 and 70 agree within 2.3 points.  Below it the error depends on the
+# local damping D too (docs/notebook.md, damping below the warning): at ten times the sweep's A, A is 0.75, 0.53
+# and 0.41 of the asked one at D = 0.15, 0.27 and 0.5, and at E = 1e8 Pa (the ratio 3.2 times higher) 0.81.
 QUASI_STATIC_WARN = 10.0
 CREEP_RATIO_CAP = 1e9   # the ratio reported when nothing melts (a finite timeseries value) [-]
 RATIO_MIN = 0.25        # smallest rest-area ratio keep_area corrects by (degenerate triangles) [-]

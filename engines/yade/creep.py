@@ -257,7 +257,7 @@ class Creep:
         self.wall += time.perf_counter() - t0
 
     def check_quasi_static(self, lam_w):
-        """Creep must be slow against the block's elastic response, or the rate is inertia-limited:
+        """Creep must be slow against the block's elastic response, or inertia and damping slow it:
         the creep time 1 / lam_w (moving average over passes, weight 0.1) over t_elastic; warns once
         below QUASI_STATIC_WARN after the first 20 passes."""
         self.lam_w_avg = lam_w if self.passes == 0 else 0.9 * self.lam_w_avg + 0.1 * lam_w
@@ -268,7 +268,7 @@ class Creep:
             self.quasi_warned = True
             print(f"warning: creep outruns the block's elastic response at t={self.O.time:.4g} s: creep time "
                   f"1/lambda_w = {1.0 / self.lam_w_avg:.3g} s is {self.creep_ratio:.2g} x the elastic time "
-                  f"L/c_p = {self.t_elastic:.3g} s (< {QUASI_STATIC_WARN:g}: the creep rate is inertia-limited); "
+                  f"L/c_p = {self.t_elastic:.3g} s (< {QUASI_STATIC_WARN:g}: inertia and damping slow the creep rate); "
                   f"lower A (slower simulated ice)", file=sys.stderr)
 
     def set_period(self, K):
