@@ -11,7 +11,7 @@ deps     = $(shell $(PY) -m engines.run.deps $(1))
 FIG     := figures
 RUNS    := runs
 
-.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k finite-strain weertman mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
+.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k finite-strain weertman spreading-shapes mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
 
 help:
 	@echo "make figures   every paper scene that exists, default resolution -> figures/"
@@ -28,6 +28,7 @@ help:
 	@echo "make mpy-block a 1e5-particle 3D block under yade.mpy at 1-3 ranks -> report/mpy_block.md"
 	@echo "make fig4      Fig. 4: particle spreading vs full-Stokes FEM -> figures/fig4_spreading.png"
 	@echo "make fig4-variants  Fig. 4's block under other creep settings (deviatoric melt energy, slower ice) -> report/fig4_variants.md"
+	@echo "make spreading-shapes  three block shapes (aspect 1, 3, 5) at a = 3 and 2 m against the FEM -> report/spreading_shapes.md, figures/spreading_shapes.png"
 	@echo "make stability stiff and extreme cases, judged -> report/stability.md"
 	@echo "make regress   golden values of every scene's headline numbers (pass/fail table; kernel=haswell|sandybridge)"
 	@echo "make regress-spread  re-measure which goldens are chaotic and their tolerances (dt moved by 1-3 ulp)"
@@ -136,6 +137,22 @@ report/fig4_variants.md: $(RUNS)/fig4_variants/.done $(FIG)/fig4_spreading.png $
 	for n in $(FIG4V_NAMES); do $(PY) analysis/spreading_compare.py run=$(RUNS)/fig4_variants/$$n/particles \
 	  out=$(RUNS)/fig4_variants/$$n fig=$(RUNS)/fig4_variants/$$n/fig4.png || exit 1; done
 	$(PY) analysis/fig4_variants.py md=$@ base=$(RUNS)/fig4 $(addprefix $(RUNS)/fig4_variants/,$(FIG4V_NAMES))
+
+# make spreading-shapes: gravity-driven spreading beyond Fig. 4's block.  Three shapes (30 x 30, 60 x 20 and
+# 100 x 20 m) at a = 3 and 2 m and a 150 x 30 m block at 3 m, all with one set of settings (the deviatoric melt
+# energy, no finite-strain machinery) and the simulated E and A from one rule each, then Fig. 4's settings at
+# a = 3 m (data/spreading_shapes.table), each against the FEM on the same block -> report/spreading_shapes.md and
+# figures/spreading_shapes.png (not part of make figures: 67 CPU-min, 34 min on 2 cores).
+SHAPES_NAMES = $(shell sed -n "s/^\(S[^ ]*\) .*/\1/p" data/spreading_shapes.table)
+.PHONY: spreading-shapes
+spreading-shapes: report/spreading_shapes.md
+$(RUNS)/spreading_shapes/.done: $(call deps,yade_scripts/spreading.py engines/run/batch.py) data/spreading_shapes.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/spreading_shapes.table yade_scripts/spreading.py jobs=$(if $(jobs),$(jobs),2)
+	touch $@
+report/spreading_shapes.md: $(RUNS)/spreading_shapes/.done $(call deps,analysis/spreading_shapes.py analysis/spreading_compare.py)
+	for n in $(SHAPES_NAMES); do $(PY) analysis/spreading_compare.py run=$(RUNS)/spreading_shapes/$$n fem_cache=data/fem_shapes \
+	  fig=$(RUNS)/spreading_shapes/$$n/compare/outline.png || exit 1; done
+	$(PY) analysis/spreading_shapes.py md=$@ fig=$(FIG)/spreading_shapes.png $(addprefix $(RUNS)/spreading_shapes/,$(SHAPES_NAMES))
 
 # make mpy-block: YADE's MPI mode (yade.mpy) on one 100 800-particle elastic-brittle 3D block at 1, 2 and 3
 # ranks (rank 0 is mpy's master and holds no particles) -> report/mpy_block.md and .json (~30 min for two

@@ -14,7 +14,7 @@ import sys
 import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import as_argument, parse_command_line  # noqa: E402
+from analysis.run_folder import as_argument, parse_command_line, write_page  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -67,8 +67,7 @@ def main(argv):
                 "first row is `make fig4`'s run), compared with the same full-Stokes FEM by "
                 "`analysis/spreading_compare.py`: height and base width relative to the FEM's, and the area "
                 "between the two outlines over the block's area.\n\n")
-        with open(opts["md"], "w") as f:
-            f.write(head + text + "\n")
+        write_page(opts["md"], head, text)
     return 0
 
 

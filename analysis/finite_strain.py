@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import RunFolder, RunFolderError, as_argument, parse_command_line  # noqa: E402
+from analysis.run_folder import RunFolder, RunFolderError, as_argument, parse_command_line, write_page  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -143,11 +143,7 @@ def main(argv):
                 "2D block 16 m x 16 m in uniaxial compression, sigma = 3e6 Pa nominal (true stress used), "
                 "A = 8e-22 Pa^-3 s^-1 requested, one seed per scheme (data/finite_strain.table; "
                 "method: analysis/finite_strain.py).\n\n")
-        if opts["fig"]:
-            rel = os.path.relpath(opts["fig"], os.path.dirname(os.path.abspath(opts["md"])))
-            text += f"\n\n![A against strain]({rel})"
-        with open(opts["md"], "w") as f:
-            f.write(head + text + "\n")
+        write_page(opts["md"], head, text, fig=opts["fig"] or None)
     if opts["fig"]:
         plot(runs, opts["fig"])
     return 0

@@ -17,7 +17,8 @@ Reads (a missing study is reported as "not run", never guessed):
   surge-debris exponent of Fig. 3B): classes, critical anchored-fraction bracket, surge speed;
 * ``REPORT/stability.csv`` and ``REPORT/report_*.csv`` (+ ``report_meta.json``) if present;
 * ``REPORT/calving_changes.json`` (``make calving-changes``), ``REPORT/weertman_slab.json``
-  (``make weertman``) and ``REPORT/surge_study.json`` (``make surge-study``) if present;
+  (``make weertman``), ``REPORT/spreading_shapes.json`` (``make spreading-shapes``) and
+  ``REPORT/surge_study.json`` (``make surge-study``) if present;
 * every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
 
 Writes ``out`` (the results page), the block between ``<!-- status:begin -->`` and
@@ -591,14 +592,42 @@ def weertman(report):
                              "– (exact solution)", f"{len(doc['runs'])} runs; each entry at its slowest simulated A"]]
 
 
+def spreading_shapes(report):
+    doc = read_json(os.path.join(report, "spreading_shapes.json")) if report else None
+    if not doc or not doc.get("verdicts"):
+        return None
+    head, lines = [], []
+    main = [v for v in doc["verdicts"] if v.get("settings", "Fig. 4") == doc.get("main_settings", "Fig. 4")]
+    for v in main:
+        head.append(f"{v['shape']} (a {v['a_m']:g} m, to {v['t_max_years']:g} yr): height ≤ {v['height_max_pct']:.1f} %, "
+                    f"base width ≤ {v['width_max_pct']:.1f} %, thinning {pct(v['thinning_last_pct'] / 100)}")
+    for r in doc["runs"]:
+        last = r["rows"][-1]
+        lines.append(f"- {r['run']} ({r['W_m']:g} x {r['H_m']:g} m, {r.get('settings', 'Fig. 4')} settings, "
+                     f"a = {r['a_m']:g} m, A = {r['A']:.3g}, "
+                     f"creep/elastic time {r['creep_time_ratio_median']:.3g}, {r['status']}): at {last['t_years']:g} yr "
+                     f"height {pct(last['height_pct'] / 100)}, base width {pct(last['width_pct'] / 100)}, thinning "
+                     f"{pct(last['thinning_pct'] / 100)}, widening {pct(last['widening_pct'] / 100)} against the FEM.")
+    ok = sum(v["within_goal"] for v in main)
+    md = ["## Spreading of three block shapes against the FEM (`make spreading-shapes`)", "",
+          f"The study's settings: {doc.get('main_settings', 'Fig. 4')} (the status row), the others variants; the "
+          "simulated E and A from one rule each. Height and base width relative to the FEM's; thinning and widening "
+          "compare the changes since t = 0.", "", *lines, "",
+          "Table: `report/spreading_shapes.md`."]
+    return "\n".join(md), [["creep: block shapes vs FEM (`make spreading-shapes`)", "; ".join(head),
+                             "– (FEM reference)", f"{ok} of {len(main)} shapes within "
+                                                  f"{doc['goal_pct']:g} % at the finer a"]]
+
+
 def results(runs, report):
     R = Runs(runs)
     parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
-    parts += [stability(report), error_report(report), calving_changes(report), weertman(report), surge_study(report)]
+    parts += [stability(report), error_report(report), calving_changes(report), weertman(report), spreading_shapes(report),
+              surge_study(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
              "stability (make stability)", "error report (make report)", "calving changes (make calving-changes)",
-             "Weertman slab (make weertman)", "surge study (make surge-study)"]
+             "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
     revs = {}
     for m in R.man.values():
         r = short_rev(m.get("git_revision"))

@@ -67,6 +67,19 @@ def parse_command_line(argv, table, what, name="RUN_DIR"):
     return dirs, opts
 
 
+
+def write_page(md, head, text, doc=None, fig=None):
+    """Write a study's markdown page ``md`` (``head`` then ``text``, with ``fig`` embedded by a link
+    relative to the page) and, with ``doc``, its numbers as JSON beside it (same name, .json) for
+    make results."""
+    if fig:
+        text += f"\n\n![{os.path.splitext(os.path.basename(fig))[0]}]({os.path.relpath(fig, os.path.dirname(os.path.abspath(md)))})"
+    with open(md, "w") as f:
+        f.write(head + text + "\n")
+    if doc is not None:
+        with open(os.path.splitext(md)[0] + ".json", "w") as f:
+            json.dump(doc, f, indent=1)
+
 # --------------------------------------------------------------------------- snapshots
 @dataclass(frozen=True)
 class Snapshot:

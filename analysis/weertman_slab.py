@@ -26,7 +26,6 @@ With ``md``, the numbers also go to the .json beside it.  ``fem=1`` also solves 
 central rate against e: the continuum's own end effects at that width, the reference the particle
 error is measured against.  Bad arguments: one line naming the parameter, exit 2.
 """
-import json
 import math
 import os
 import sys
@@ -34,7 +33,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import RunFolder, as_argument, parse_command_line  # noqa: E402
+from analysis.run_folder import RunFolder, as_argument, parse_command_line, write_page  # noqa: E402
 from engines.model.constants import SECONDS_PER_YEAR  # noqa: E402
 from engines.run import params  # noqa: E402
 
@@ -188,10 +187,7 @@ def main(argv):
                 "Rates are true rates of the central half of the slab; "
                 "the FEM column is the full-Stokes solution at t = 0 on the same slab (its own end effects at "
                 "this width).\n\n")
-        with open(opts["md"], "w") as f:
-            f.write(head + text + "\n")
-        with open(os.path.splitext(opts["md"])[0] + ".json", "w") as f:     # the numbers, for make results
-            json.dump({"runs": results}, f, indent=1)
+        write_page(opts["md"], head, text, doc={"runs": results})
     return 0
 
 
