@@ -140,9 +140,9 @@ report/fig4_variants.md: $(RUNS)/fig4_variants/.done $(FIG)/fig4_spreading.png $
 
 # make spreading-shapes: gravity-driven spreading beyond Fig. 4's block.  Three shapes (30 x 30, 60 x 20 and
 # 100 x 20 m) at a = 3 and 2 m and a 150 x 30 m block at 3 m, all with one set of settings (the deviatoric melt
-# energy, no finite-strain machinery) and the simulated E and A from one rule each, then Fig. 4's settings at
-# a = 3 m (data/spreading_shapes.table), each against the FEM on the same block -> report/spreading_shapes.md and
-# figures/spreading_shapes.png (not part of make figures: 67 CPU-min, 34 min on 2 cores).
+# energy, linear volume rule, flips) and the simulated E and A from one rule each, then variants (no flips, Fig. 4's
+# settings, the deviatoric energy with Fig. 4's area rule) (data/spreading_shapes.table), each against the FEM on the
+# same block -> report/spreading_shapes.md and figures/spreading_shapes.png (not part of make figures).
 SHAPES_NAMES = $(shell sed -n "s/^\(S[^ ]*\) .*/\1/p" data/spreading_shapes.table)
 .PHONY: spreading-shapes
 spreading-shapes: report/spreading_shapes.md

@@ -160,15 +160,17 @@ def plot(entries, path):
             y = [r[col] for r in e["rows"]]
             fine = e["a_m"] == a_fine[shape_key(e)]
             style = ("o-" if fine else "s--") if e["settings"] == main else "x:"
-            ax.plot(t, y, style, color=colours[shape_key(e)], ms=4,
-                    label=f"{shape_key(e)}, a = {e['a_m']:g} m" + ("" if e["settings"] == main else f", {e['settings']}"))
+            ax.plot(t, y, style, color=colours[shape_key(e)], ms=4, alpha=1.0 if e["settings"] == main else 0.5,
+                    label=f"{shape_key(e)}, a = {e['a_m']:g} m" if e["settings"] == main else None)
         if col in ("height_pct", "width_pct"):
             ax.axhspan(-GOAL_PCT, GOAL_PCT, color="0.9", zorder=0)
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xlabel("FEM thinning 1 - h(t)/h(0) (%)")
         ax.set_title(label, fontsize=10)
+    if any(e["settings"] != main for e in entries):
+        axes[0].plot([], [], "x:", color="0.5", label="variants (report table)")
     axes[0].legend(fontsize=6)
-    fig.suptitle("Spreading of three block shapes against the full-Stokes FEM (make spreading-shapes)", fontsize=10)
+    fig.suptitle(f"Block shapes against the full-Stokes FEM (make spreading-shapes): {main}", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
