@@ -67,7 +67,6 @@ def parse_command_line(argv, table, what, name="RUN_DIR"):
     return dirs, opts
 
 
-
 def write_page(md, head, text, doc=None, fig=None):
     """Write a study's markdown page ``md`` (``head`` then ``text``, with ``fig`` embedded by a link
     relative to the page) and, with ``doc``, its numbers as JSON beside it (same name, .json) for
@@ -79,6 +78,7 @@ def write_page(md, head, text, doc=None, fig=None):
     if doc is not None:
         with open(os.path.splitext(md)[0] + ".json", "w") as f:
             json.dump(doc, f, indent=1)
+
 
 # --------------------------------------------------------------------------- snapshots
 @dataclass(frozen=True)

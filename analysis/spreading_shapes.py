@@ -31,6 +31,7 @@ import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis.run_folder import RunFolder, RunFolderError, as_argument, parse_command_line, write_page  # noqa: E402
+from engines.model.creep import CREEP_RATIO_CAP  # noqa: E402
 from engines.run import params  # noqa: E402
 
 GOAL_PCT = 5.0   # particle against FEM on height and base width at every output time, finer a (issue goal) [%]
@@ -63,7 +64,7 @@ def load(run_dir):
     ratio = float("nan")
     if rf.has_timeseries() and "creep_time_ratio" in rf.timeseries:
         r = rf.timeseries["creep_time_ratio"].to_numpy(float)
-        r = r[np.isfinite(r) & (r > 0) & (r < 1e8)]
+        r = r[np.isfinite(r) & (r > 0) & (r < CREEP_RATIO_CAP)]     # the cap: nothing melted yet
         ratio = float(np.median(r)) if len(r) else float("nan")
     dh = change_error(df["height_particle_m"].to_numpy(), df["height_fem_m"].to_numpy())
     dw = change_error(df["base_width_particle_m"].to_numpy(), df["base_width_fem_m"].to_numpy())
@@ -116,7 +117,8 @@ def fmt(x, spec="+.1f", unit=" %"):
     return "–" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:{spec}}{unit}"
 
 
-def report(entries):
+def report(entries, found):
+    """The page's two tables: every run and output time, then ``found`` (verdicts(entries))."""
     out = ["| run | shape (aspect) | settings | a (m) | E (Pa) | A (Pa⁻³ s⁻¹) | creep/elastic time | status | wall (s) | t (yr) "
            "| FEM thinning | height | base width | area between / area | thinning | widening |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -130,7 +132,7 @@ def report(entries):
     out += ["", f"Per shape, at its finer particle size, the largest error after t = 0 (goal: {GOAL_PCT:g} % on both):", "",
             "| shape | settings | aspect | a (m) | to (yr) | height | base width | thinning at the end | widening at the end "
             "| status | within goal |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for v in verdicts(entries):
+    for v in found:
         out.append(f"| {v['shape']} | {v['settings']} | {v['aspect']:.1f} | {v['a_m']:g} | {v['t_max_years']:g} | {v['height_max_pct']:.1f} % | "
                    f"{v['width_max_pct']:.1f} % | {fmt(v['thinning_last_pct'], '+.0f')} | {fmt(v['widening_last_pct'], '+.0f')} | "
                    f"{v['status']} | {'yes' if v['within_goal'] else 'no'} |")
@@ -183,8 +185,11 @@ def main(argv):
             entries = [load(d) for d in dirs]
     except params.ParamError as e:
         params.fail(e)
-    text = report(entries)
+    found = verdicts(entries)
+    text = report(entries, found)
     print(text)
+    if opts["fig"]:
+        plot(entries, opts["fig"])
     if opts["md"]:
         head = ("# Spreading of three block shapes against the FEM (`make spreading-shapes`)\n\n"
                 "Each run is `yade_scripts/spreading.py` with the settings shown; the simulated E and A follow one rule "
@@ -192,13 +197,8 @@ def main(argv):
                 "`analysis/spreading_compare.py` compares every snapshot with the full-Stokes FEM on the same "
                 "block. Height and base width are relative to the FEM's; thinning and widening compare the "
                 "changes since t = 0, which the lattice's representation of the block at t = 0 does not enter.\n\n")
-        if opts["fig"]:
-            plot(entries, opts["fig"])
-        write_page(opts["md"], head, text, doc={"goal_pct": GOAL_PCT, "main_settings": main_settings(entries), "runs": entries,
-                        "verdicts": verdicts(entries)},
-                   fig=opts["fig"] or None)
-    elif opts["fig"]:
-        plot(entries, opts["fig"])
+        write_page(opts["md"], head, text, fig=opts["fig"] or None,
+                   doc={"goal_pct": GOAL_PCT, "main_settings": main_settings(entries), "runs": entries, "verdicts": found})
     return 0
 
 

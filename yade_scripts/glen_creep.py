@@ -51,7 +51,8 @@ def build(sim):
     area = pk.size[0] * pk.size[1]
     p = v["confining"]
     sim.runner.open_work = True     # the loads do work (the guard's energy accounting is open)
-    loading.set_perm_force(O, top, (0, 0, -(v["stress"] + p) * area))
+    load = (v["stress"] + p) * area      # the dead loads' total magnitude [N]
+    loading.set_perm_force(O, top, (0, 0, -load))
     if p > 0:   # the side faces: the end particles of every row (two columns deep, rows staggered)
         for ax in range(2 if pk.dim == 3 else 1):
             side = pk.size[2] * pk.size[1 - ax]
@@ -60,8 +61,8 @@ def build(sim):
                 f = [0.0, 0.0, 0.0]
                 f[ax] = sign * p * side
                 loading.set_perm_force(O, ids, f)
+                load += p * side
     # the most work the dead loads can do while their particles stay in the domain (the guard's bound)
-    load = (v["stress"] + p) * area + (2 * p * sum(pk.size[2] * pk.size[1 - ax] for ax in range(2 if pk.dim == 3 else 1)))
     sim.runner.energy_sources.append(lambda: 2.0 * load * sim.runner.domain_extent)
     # the middle of the block, away from the loaded top and the floor
     lo, hi = pk.pos.min(0), pk.pos.max(0)
