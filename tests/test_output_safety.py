@@ -1,5 +1,6 @@
 """A run deletes only files that the project wrote, and every check (scene-level ones included)
 runs before anything in the output folder is written or deleted."""
+import json
 import os
 import subprocess
 
@@ -77,3 +78,31 @@ def test_scene_checks_run_before_anything_is_written(tmp_path, scene, words, nam
     assert r.rc == 2, r.stderr
     assert f"'{name}'" in r.stderr.strip().splitlines()[-1]
     assert tree(d) == before
+
+
+def test_a_second_process_on_a_running_folder_is_refused(tmp_path):
+    """Two runs writing one folder at once interleave their files (a batch line started twice wrote
+    each snapshot row of a Fig. 4 variant twice).  While a run holds its folder, a second one stops
+    with one line naming 'out' and touches nothing there; once the first is gone, a run may start."""
+    import time
+    d = tmp_path / "run"
+    first = subprocess.Popen([PY, os.path.join(ROOT, "yade_scripts", "block.py"), f"out={d}", "Lx=4", "Lz=4",
+                              "t_end=1000"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             env=dict(os.environ, CI="1"))
+    try:
+        deadline = time.time() + 120
+        while not (d / "timeseries.csv").exists():          # the first is past its checks and writing
+            assert first.poll() is None and time.time() < deadline, "the first run did not start"
+            time.sleep(0.2)
+        second = run_scene("block", d, "Lx=4", "Lz=4", "t_end=0.05")
+        assert first.poll() is None, "the first run ended before the second was tried"
+        assert second.rc == 2, second.stderr
+        lines = second.stderr.strip().splitlines()
+        assert len(lines) == 1 and "'out'" in lines[0] and "another running process" in lines[0], second.stderr
+        m = json.loads((d / "manifest.json").read_text())          # still the first's (written atomically)
+        assert m["status"] == "running" and m["parameters"]["t_end"]["value"] == 1000.0, m["status"]
+    finally:
+        first.kill()
+        first.wait(timeout=60)
+    again = run_scene("block", d, "Lx=4", "Lz=4", "t_end=0.05")      # the lock went with the killed process
+    assert again.rc == 0, again.stderr

@@ -5,6 +5,7 @@ The runner (engines/run/runner.py) decides what to write and when; this module o
 touches files.  Nothing outside the names below is ever removed from a folder, and
 only from a folder that holds a project manifest.
 """
+import fcntl
 import json
 import os
 import re
@@ -148,6 +149,29 @@ def check_output(out, scene, vals):
     if vals["t_end"] <= st["t"]:
         raise ParamError("t_end", f"must exceed the checkpoint time {st['t']:g} s")
     return st
+
+
+_LOCKS = {}     # real path of a locked output folder -> the open descriptor that holds its lock
+
+
+def lock_output(out):
+    """The last check before a run writes: hold an exclusive lock on the folder ``out`` for the
+    rest of this process, so that a second run on the same folder (a batch line started twice,
+    a restart while the first process still runs) is refused instead of interleaving its files
+    with the first's.  The lock is the kernel's flock on the folder itself: no file is written
+    for it, and it goes with the process however the process ends.  Creates ``out`` if missing."""
+    key = os.path.realpath(out)
+    if key in _LOCKS:
+        return
+    os.makedirs(out, exist_ok=True)
+    fd = os.open(out, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        raise ParamError("out", f"{out} is being written by another running process (a run of this project): "
+                                "wait for it to end, or name another folder") from None
+    _LOCKS[key] = fd
 
 
 def clear_outputs(out):

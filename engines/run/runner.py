@@ -35,7 +35,8 @@ import time
 
 import numpy as np
 
-from .outputs import check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default, write_json
+from .outputs import (check_output, clear_outputs, cut_back, fmt, fsync, git_revision, json_default, lock_output,
+                      write_json)
 from ..model.graph import components
 from .guard import Unstable, available_energy, check_domain, check_energy, check_record, energy_bound
 from ..yade import env as yade_env
@@ -117,7 +118,9 @@ class Runner:
     def check_output(self):
         """Every check of the output folder (and, on restart, the checkpoint) before anything
         is written; the checkpoint state or None (engines/run/outputs.py)."""
-        return check_output(self.out, self.scene, self.p)
+        st = check_output(self.out, self.scene, self.p)
+        lock_output(self.out)
+        return st
 
     def prepare_output(self):
         """Fresh start: remove this project's earlier outputs from ``out`` (only those),
