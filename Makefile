@@ -139,9 +139,9 @@ report/fig4_variants.md: $(RUNS)/fig4_variants/.done $(FIG)/fig4_spreading.png $
 	$(PY) analysis/fig4_variants.py md=$@ base=$(RUNS)/fig4 $(addprefix $(RUNS)/fig4_variants/,$(FIG4V_NAMES))
 
 # make spreading-shapes: gravity-driven spreading beyond Fig. 4's block.  Three shapes (30 x 30, 60 x 20 and
-# 100 x 20 m) at a = 3 and 2 m and a 150 x 30 m block at 3 m, all with one set of settings (the deviatoric melt
+# 100 x 20 m) at a = 3 and 2 m and a 150 x 30 m block at 3 m, all with one set of settings (spreading.py's: the deviatoric melt
 # energy, linear volume rule, flips) and the simulated E and A from one rule each, then variants (no flips, Fig. 4's
-# settings, the deviatoric energy with Fig. 4's area rule) (data/spreading_shapes.table), each against the FEM on the
+# former settings, the deviatoric energy with the former area rule) (data/spreading_shapes.table), each against the FEM on the
 # same block -> report/spreading_shapes.md and figures/spreading_shapes.png (not part of make figures).
 SHAPES_NAMES = $(shell sed -n "s/^\(S[^ ]*\) .*/\1/p" data/spreading_shapes.table)
 .PHONY: spreading-shapes
@@ -234,11 +234,11 @@ report/calving_3d.md: $(RUNS)/calving3d/.done $(call deps,analysis/calving_3d.py
 	  $(RUNS)/calving3d_dC/seed1) times=1,2,5 out=$@ fig=$(FIG)/calving_3d.png > /dev/null
 
 # ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
-# make fig4: the particle spreading run at spreading.py's defaults (a = 3 m, 110 particles, 7 physical
-# years = 2209 s simulated), the FEM outlines (analysis/fem/ at its converged default, run
-# once and cached in data/fem_fig4/, ~10 s), the table runs/fig4/fig4_compare.{csv,md} and
-# figures/fig4_spreading.png.  Measured: the particle run reaches 7 yr in 882 s wall with the other core
-# busy (504 s before the Delaunay flips; docs/notebook.md).  An unstable run (exit 3) still makes the figure from
+# make fig4: the particle spreading run at spreading.py's defaults (a = 2 m, 255 particles, 7 physical
+# years = 698.6 s simulated at E = 1e8; the creep settings of make spreading-shapes, none tuned on a spreading
+# benchmark), the FEM outlines (analysis/fem/ at its converged default, run once and cached in data/fem_fig4/,
+# ~10 s), the table runs/fig4/fig4_compare.{csv,md} and figures/fig4_spreading.png.  Measured: the particle run
+# reaches 7 yr in 140-230 s wall with the other core busy.  An unstable run (exit 3) still makes the figure from
 # the snapshots it wrote; an FEM change needs rm data/fem_fig4/*.
 FIG4_RUN := $(RUNS)/fig4/particles
 .PHONY: fig4

@@ -22,7 +22,7 @@ PARAMS = {
     "base": params.Param("base", str, "", "-", "the Fig. 4 comparison folder of the default run (make fig4)",
                          "choice"),
 }
-SETTINGS = ("A", "melt_energy", "relax_volume", "relax_flip")
+SETTINGS = ("a", "E", "A", "melt_energy", "relax_volume", "relax_flip")
 
 
 def load(folder):
@@ -37,16 +37,26 @@ def load(folder):
     with open(man) as f:
         m = json.load(f)
     p = m["parameters"]
-    st = {k: p[k]["value"] if k in p else "full" for k in SETTINGS}
+    missing = [k for k in SETTINGS if k not in p]
+    if missing:
+        raise params.ParamError("RUN_DIR", f"{man} records no {', '.join(missing)}")
+    st = {k: p[k]["value"] for k in SETTINGS}
+    st["damping"] = m.get("info", {}).get("local_damping", p.get("local_damping", {}).get("value"))
     return os.path.basename(os.path.normpath(folder)), st, m.get("wall_s"), m.get("status"), pd.read_csv(csv)
 
 
+def damping(d):
+    return "–" if d is None else f"{float(d):.3g}"
+
+
 def report(entries):
-    out = ["| run | A (Pa⁻³ s⁻¹) | melt energy | volume rule | flips | status | wall (s) | t (yr) | height | "
-           "base width | area between / block area |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| run | a (m) | E (Pa) | A (Pa⁻³ s⁻¹) | melt energy | volume rule | flips | local damping | status | wall (s) "
+           "| t (yr) | height | base width | area between / block area |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, st, wall, status, df in entries:
         for _, r in df.iterrows():
-            out.append(f"| {name} | {st['A']:.2g} | {st['melt_energy']} | {st['relax_volume']} | {st['relax_flip']:g} | "
+            out.append(f"| {name} | {st['a']:g} | {st['E']:.2g} | {st['A']:.3g} | {st['melt_energy']} | "
+                       f"{st['relax_volume']} | {st['relax_flip']:g} | {damping(st['damping'])} | "
                        f"{status} | {wall:.0f} | {r['t_years']:g} | {r['height_diff_pct']:+.1f} % | "
                        f"{r['width_diff_pct']:+.1f} % | {100 * r['area_error']:.1f} % |")
     return "\n".join(out)
@@ -64,7 +74,8 @@ def main(argv):
     if opts["md"]:
         head = ("# Fig. 4's block under changed creep settings (`make fig4-variants`)\n\n"
                 "Each run is `yade_scripts/spreading.py` with the settings shown (`data/fig4_variants.table`; the "
-                "first row is `make fig4`'s run), compared with the same full-Stokes FEM by "
+                "first row is `make fig4`'s run, at `spreading.py`'s defaults), compared with the same full-Stokes "
+                "FEM by "
                 "`analysis/spreading_compare.py`: height and base width relative to the FEM's, and the area "
                 "between the two outlines over the block's area.\n\n")
         write_page(opts["md"], head, text)

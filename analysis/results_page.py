@@ -345,7 +345,7 @@ def fig4(R):
     rows = read_csv(path) if path else None
     if not rows:
         return None
-    tab, hs, ae = [], [], []
+    tab, hs, ws, ae = [], [], [], []
     for r in rows:
         t = num(r, "t_years", "fig4_compare.csv")
         h, w, a = (num(r, k, "fig4_compare.csv") for k in ("height_diff_pct", "width_diff_pct", "area_error"))
@@ -353,6 +353,7 @@ def fig4(R):
                     f"{h:+.1f} %", f"{num(r, 'base_width_particle_m', 'fig4'):.2f} / "
                     f"{num(r, 'base_width_fem_m', 'fig4'):.2f}", f"{w:+.1f} %", f"{100 * a:.1f} %"])
         hs.append(f"{h:+.1f}")
+        ws.append(f"{w:+.1f}")
         ae.append(f"{100 * a:.1f}")
     times = "/".join(f"{num(r, 't_years', 'fig4'):g}" for r in rows)
     md = ["## Continuum benchmark (Fig. 4; `make fig4`)", "",
@@ -362,7 +363,7 @@ def fig4(R):
                  "area error"], tab), "",
           f"Runs: `runs/fig4/particles` ({R.state('fig4')}; revision {R.revs('fig4')}); table "
           "`runs/fig4/fig4_compare.csv`."]
-    head = f"height {', '.join(hs)} % and area error {', '.join(ae)} % at {times} yr"
+    head = f"height {', '.join(hs)} %, base width {', '.join(ws)} % and area error {', '.join(ae)} % at {times} yr"
     return "\n".join(md), [["continuum benchmark (Fig. 4)", head, "– (FEM reference)", R.state("fig4")]]
 
 
@@ -597,20 +598,20 @@ def spreading_shapes(report):
     if not doc or not doc.get("verdicts"):
         return None
     head, lines = [], []
-    main = [v for v in doc["verdicts"] if v.get("settings", "Fig. 4") == doc.get("main_settings", "Fig. 4")]
+    main = [v for v in doc["verdicts"] if v["settings"] == doc["main_settings"]]
     for v in main:
         head.append(f"{v['shape']} (a {v['a_m']:g} m, to {v['t_max_years']:g} yr): height ≤ {v['height_max_pct']:.1f} %, "
                     f"base width ≤ {v['width_max_pct']:.1f} %, thinning {pct(v['thinning_last_pct'] / 100)}")
     for r in doc["runs"]:
         last = r["rows"][-1]
-        lines.append(f"- {r['run']} ({r['W_m']:g} x {r['H_m']:g} m, {r.get('settings', 'Fig. 4')} settings, "
+        lines.append(f"- {r['run']} ({r['W_m']:g} x {r['H_m']:g} m, {r['settings']} settings, "
                      f"a = {r['a_m']:g} m, A = {r['A']:.3g}, "
                      f"creep/elastic time {r['creep_time_ratio_median']:.3g}, {r['status']}): at {last['t_years']:g} yr "
                      f"height {pct(last['height_pct'] / 100)}, base width {pct(last['width_pct'] / 100)}, thinning "
                      f"{pct(last['thinning_pct'] / 100)}, widening {pct(last['widening_pct'] / 100)} against the FEM.")
     ok = sum(v["within_goal"] for v in main)
     md = ["## Spreading of three block shapes against the FEM (`make spreading-shapes`)", "",
-          f"The study's settings: {doc.get('main_settings', 'Fig. 4')} (the status row), the others variants; the "
+          f"The study's settings: {doc['main_settings']} (the status row), the others variants; the "
           "simulated E and A from one rule each. Height and base width relative to the FEM's; thinning and widening "
           "compare the changes since t = 0.", "", *lines, "",
           "Table: `report/spreading_shapes.md`."]

@@ -60,6 +60,9 @@ def load(run_dir):
     if not os.path.exists(csv):
         raise params.ParamError("RUN_DIR", f"{run_dir} has no compare/fig4_compare.csv "
                                            "(run analysis/spreading_compare.py run=RUN_DIR)")
+    missing = [k for k in ("Lx", "Lz", "a", "E", "A", "melt_energy", "relax_volume", "relax_flip") if k not in p]
+    if missing:
+        raise params.ParamError("RUN_DIR", f"{run_dir}'s manifest records no {', '.join(missing)}")
     df = pd.read_csv(csv)
     ratio = float("nan")
     if rf.has_timeseries() and "creep_time_ratio" in rf.timeseries:
@@ -76,19 +79,14 @@ def load(run_dir):
             for i, (_, r) in enumerate(df.iterrows())]
     W, H = float(p["Lx"]), float(p["Lz"])
     return {"run": os.path.basename(os.path.normpath(run_dir)), "W_m": W, "H_m": H, "aspect": W / H,
-            "settings": settings_label(p), "E": float(p.get("E", float("nan"))),
+            "settings": settings_label(p), "E": float(p["E"]),
             "a_m": float(p["a"]), "A": float(p["A"]), "status": rf.status, "wall_s": rf.manifest.get("wall_s"),
             "creep_time_ratio_median": ratio, "rows": rows}
 
 
 def settings_label(p):
-    """``Fig. 4`` for spreading.py's creep settings, else what differs (melt energy, volume rule, flips)."""
-    diff = []
-    if p.get("melt_energy", "full") != "full":
-        diff.append(f"{p['melt_energy']} melt energy")
-    if p.get("relax_volume", "area") != "area" or float(p.get("relax_flip", 0.05)) != 0.05:
-        diff.append(f"{p.get('relax_volume', 'area')} volume rule, flips {float(p.get('relax_flip', 0.05)):g}")
-    return ", ".join(diff) or "Fig. 4"
+    """The run's creep settings in words: melt energy, volume rule, flip margin (from its manifest)."""
+    return f"{p['melt_energy']} melt energy, {p['relax_volume']} volume rule, flips {float(p['relax_flip']):g}"
 
 
 def shape_key(e):

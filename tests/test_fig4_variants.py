@@ -13,7 +13,7 @@ PY = "/usr/bin/python3"
 
 def fake_comparison(folder, A, energy, heights):
     os.makedirs(os.path.join(folder, "particles"))
-    params = {"A": {"value": A}, "melt_energy": {"value": energy}, "relax_volume": {"value": "area"},
+    params = {"a": {"value": 3.0}, "E": {"value": 1e9}, "A": {"value": A}, "melt_energy": {"value": energy}, "relax_volume": {"value": "area"},
               "relax_flip": {"value": 0.05}}
     with open(os.path.join(folder, "particles", "manifest.json"), "w") as f:
         json.dump({"parameters": params, "wall_s": 12.0, "status": "complete"}, f)
@@ -30,9 +30,19 @@ def test_page_has_one_row_per_run_and_time(tmp_path):
     assert p.returncode == 0, p.stderr
     rows = [ln for ln in md.read_text().splitlines() if ln.startswith("| base") or ln.startswith("| dev")]
     assert len(rows) == 4
-    assert "| dev | 2.4e-19 | deviatoric | area | 0.05 | complete | 12 | 3 | -1.5 % | +2.5 % | 7.7 % |" in rows
+    assert "| dev | 3 | 1e+09 | 2.4e-19 | deviatoric | area | 0.05 | – | complete | 12 | 3 | -1.5 % | +2.5 % | 7.7 % |" in rows
 
 
 def test_a_folder_without_its_comparison_is_refused(tmp_path):
     p = subprocess.run([PY, "analysis/fig4_variants.py", str(tmp_path)], cwd=ROOT, capture_output=True, text=True)
     assert p.returncode == 2 and "RUN_DIR" in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+def test_a_manifest_without_the_settings_is_refused(tmp_path):
+    fake_comparison(tmp_path / "old", 2.4e-19, "full", [1.3, -1.0])
+    m = tmp_path / "old" / "particles" / "manifest.json"
+    doc = json.loads(m.read_text())
+    del doc["parameters"]["E"]
+    m.write_text(json.dumps(doc))
+    p = subprocess.run([PY, "analysis/fig4_variants.py", str(tmp_path / "old")], cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 2 and "RUN_DIR" in p.stderr and "E" in p.stderr, p.stderr

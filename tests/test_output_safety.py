@@ -64,7 +64,8 @@ def test_rerun_replaces_only_project_files(tmp_path):
 @pytest.mark.parametrize("scene,words,name", [
     ("slope", ["Lx=40", "Lz=10", "a=2", "anchor_top=10", "anchors=[30,20]"], "anchors"),
     ("slope", ["Lx=40", "Lz=10", "a=2", "anchor_top=10", "floor=none"], "floor"),
-    ("spreading", ["dim=3", "Lx=6", "Ly=6", "Lz=6"], "relax_volume"),
+    ("spreading", ["dim=3", "Lx=6", "Ly=6", "Lz=6", "relax_volume=area", "relax_flip=0"], "relax_volume"),
+    ("spreading", ["dim=3", "Lx=6", "Ly=6", "Lz=6"], "relax_flip"),      # the default flips are 2D only
     ("block", ["floor=soft", "floor_kn=1e12"], "floor_kn"),
     ("block", ["Lx=1e4", "Lz=1e4"], "Lx"),                 # 1.2e8 particles: the memory estimate
     ("block", [*SMALL, "restart=1", "E=2e9"], "E"),              # against the checkpoint of the run there

@@ -99,7 +99,7 @@ def small_run(tmp_path_factory):
 
 
 def test_area_volume_mode_is_2d_only(scene_runner):
-    r = scene_runner("spreading", "dim=3", "Lx=6", "Ly=6", "Lz=6", "a=2", "t_end=1")
+    r = scene_runner("spreading", "dim=3", "Lx=6", "Ly=6", "Lz=6", "a=2", "t_end=1", "relax_volume=area", "relax_flip=0")
     assert r.rc == 2 and "relax_volume" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not os.path.exists(r.out)
 

@@ -18,7 +18,8 @@ PY = "/usr/bin/python3"
 
 def fake_run(folder, W, H, a, heights_p, heights_f, widths_p, widths_f, **settings):
     os.makedirs(os.path.join(folder, "compare"))
-    par = {"Lx": {"value": W}, "Lz": {"value": H}, "a": {"value": a}, "A": {"value": 2.4e-19}, "E": {"value": 1e8}}
+    par = {"Lx": {"value": W}, "Lz": {"value": H}, "a": {"value": a}, "A": {"value": 2.4e-19}, "E": {"value": 1e8},
+           "melt_energy": {"value": "deviatoric"}, "relax_volume": {"value": "linear"}, "relax_flip": {"value": 0.05}}
     par.update({k: {"value": v} for k, v in settings.items()})
     with open(os.path.join(folder, "manifest.json"), "w") as f:
         json.dump({"parameters": par, "wall_s": 30.0, "status": "complete"}, f)
@@ -75,24 +76,27 @@ def test_variants_get_their_own_verdict(tmp_path):
     dev = {"melt_energy": "deviatoric", "relax_volume": "linear", "relax_flip": 0.0}
     fake_run(tmp_path / "a", 30, 30, 3, [29, 28, 27], [28.6, 27.6, 26.6], [30, 32, 34], [30, 32, 34], **dev)
     fake_run(tmp_path / "b", 60, 20, 3, [19, 18, 17], [19, 18, 17], [60, 62, 64], [60, 62, 64], **dev)
-    fake_run(tmp_path / "c", 60, 20, 3, [19, 18.5, 18], [19, 18, 17], [60, 61, 62], [60, 62, 64])
+    fake_run(tmp_path / "c", 60, 20, 3, [19, 18.5, 18], [19, 18, 17], [60, 61, 62], [60, 62, 64],
+             melt_energy="full", relax_volume="area", relax_flip=0.05)
     entries = [spreading_shapes.load(str(tmp_path / n)) for n in "abc"]
     assert spreading_shapes.main_settings(entries) == "deviatoric melt energy, linear volume rule, flips 0"
     v = spreading_shapes.verdicts(entries)
     assert [(d["shape"], d["settings"]) for d in v] == [
         ("30 x 30 m", "deviatoric melt energy, linear volume rule, flips 0"),
-        ("60 x 20 m", "deviatoric melt energy, linear volume rule, flips 0"), ("60 x 20 m", "Fig. 4")]
+        ("60 x 20 m", "deviatoric melt energy, linear volume rule, flips 0"),
+        ("60 x 20 m", "full melt energy, area volume rule, flips 0.05")]
     assert v[2]["thinning_last_pct"] == -50.0 and not v[2]["within_goal"]     # 18 against 17 m: +5.9 %
 
 
 @pytest.mark.slow
-def test_the_linear_scheme_spreads_the_same_at_a_softer_simulated_ice(scene_runner):
+def test_the_default_scheme_spreads_the_same_at_a_softer_simulated_ice(scene_runner):
     """The melt model's creep rate does not depend on E (lambda = 2 A_raw E^2 U / V, U ~ sigma^2 V / E, each melt
-    relaxes sigma / E), so Fig. 4's block without the finite-strain machinery, at E = 1e8 and A sqrt(10) (the same
-    creep/elastic time), must reach Fig. 4's physical times with the same outline as at E = 1e9 (measured to 7 yr:
-    heights equal, base widths within 0.2 m; docs/notebook.md).  To 3 yr here: about 5 min at E = 1e9."""
-    words = ["melt_energy=deviatoric", "relax_volume=linear", "relax_flip=0", "out_years=[0,1.5,3]"]
-    stiff = scene_runner("spreading", *words, "A=2.4e-19", "t_end=946.73", sub="E1e9")
+    relaxes sigma / E), so Fig. 4's block under spreading.py's scheme (deviatoric energy, linear volume rule, flips),
+    at E = 1e8 and A sqrt(10) (the same creep/elastic time), must reach Fig. 4's physical times with the same outline
+    as at E = 1e9 (measured at a = 3 m to 7 yr: heights within 0.05 m, base widths within 0.08 m; without flips
+    heights equal and widths within 0.2 m; docs/notebook.md).  To 3 yr here: about 5 min at E = 1e9."""
+    words = ["a=3", "out_years=[0,1.5,3]"]
+    stiff = scene_runner("spreading", *words, "E=1e9", "A=2.4e-19", "t_end=946.73", sub="E1e9")
     soft = scene_runner("spreading", *words, "E=1e8", f"A={2.4e-19 * 10 ** 0.5:.6g}", f"t_end={946.73 / 10 ** 0.5:.6g}",
                         sub="E1e8")
     assert stiff.rc == 0 and soft.rc == 0, (stiff.stderr[-1000:], soft.stderr[-1000:])

@@ -1,18 +1,27 @@
 """The paper's Fig. 4 particle run: a 30 m x 30 m block spreading under its own
 weight on a frictionless bed, with creep on.
 
-The simulated ice is softer than real ice by A / A_phys (the paper: about 1e5), so
-simulated time maps to physical time as t_phys = t_sim A / A_phys.  Snapshots are
-taken at the physical times ``out_years`` (default 0, 3, 5, 7 years);
-summary.json gives the block height and base width at those times, and
-analysis/spreading_compare.py compares the outlines with the full-Stokes FEM (make fig4).
+The simulated ice is softer than real ice by A / A_phys, so simulated time maps
+to physical time as t_phys = t_sim A / A_phys.  Snapshots are taken at the
+physical times ``out_years`` (default 0, 3, 5, 7 years); summary.json gives the
+block height and base width at those times, and analysis/spreading_compare.py
+compares the outlines with the full-Stokes FEM (make fig4).
 
-Scene-level choices for the order-1 strain of 7 years (defaults below; the
-measurements behind them: docs/scene_choices.md): ``relax_volume=area`` (each
-particle keeps its bonded-triangle area), ``eps_c=0.05`` (no fracture: a creep
-benchmark), ``local_damping=0.3`` (damps the vibrations melt events inject),
-``relax_flip=0.05`` (Delaunay flips re-triangulate the spreading lattice),
-``relax_break_stretch=0`` and a = 3 m.
+The creep settings are the ones every block of make spreading-shapes uses; none
+was tuned on a spreading benchmark:
+
+* ``melt_energy=deviatoric``: a pressure melts no bond, as Glen's law says
+  (a confined Glen block, tests/test_creep_pressure.py);
+* ``relax_volume=linear``: the small-strain volume rule, with no step bound;
+* ``relax_flip=0.05``: Delaunay flips re-triangulate the spreading lattice (the
+  30 m block's height at 6.4 yr is the same at 0.005, 0.01 and 0.05 rad);
+* ``E=1e8``, with ``A`` = 2.4e-19 (1e9 Pa / E)^0.5 Pa^-3 s^-1: the run's step count
+  grows as E at a fixed creep/elastic time ratio, and at that ratio the linear
+  scheme gives this block the same outline at E = 1e8 and 1e9 (tests/test_spreading_shapes.py);
+* ``local_damping=0.3``, near the Glen calibration's derived 0.27 (at this ratio
+  the Glen rate is the same at D = 0.27 and 0.72, docs/notebook.md);
+* ``eps_c=0.05`` (no fracture: a creep benchmark), ``relax_break_stretch=0`` and
+  a = 2 m (15 particles across; the 7-year run takes about 2 min on one core).
 """
 import os
 import sys
@@ -27,9 +36,10 @@ from engines.yade import creep  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP
                       + ["relax_volume", "relax_break_stretch", "relax_flip", "out_years"],
-                      Lx=30.0, Lz=30.0, Ly=10.0, floor="frictionless", A=2.4e-19, t_end=2209.0,
-                      damp_gravity=True, a=3.0, eps_c=0.05, melt_period=500, melt_lambda_dt=0.05, refreeze_rate=1.0,
-                      relax_volume="area", relax_break_stretch=0.0, relax_flip=0.05, local_damping=0.3)
+                      Lx=30.0, Lz=30.0, Ly=10.0, floor="frictionless", E=1e8, A=7.59e-19, t_end=698.6,
+                      damp_gravity=True, a=2.0, eps_c=0.05, melt_period=500, melt_lambda_dt=0.05, refreeze_rate=1.0,
+                      melt_energy="deviatoric", relax_volume="linear", relax_break_stretch=0.0, relax_flip=0.05,
+                      local_damping=0.3)
 
 
 def sim_time(v, years):

@@ -289,12 +289,12 @@ P("relax_break_stretch", float, 0.0, "-", "relax mode: a melted bond that would 
   "breaks instead (neighbour exchange; 0 = never)", "choice (spreading: base bonds reach 1.4 a by 3 yr)", lo=0, hi=5)
 P("relax_flip", float, 0.0, "rad", "relax mode (2D): a bond whose two triangles' opposite angles sum to more "
   "than pi + this is replaced by the other diagonal of their quadrilateral (Delaunay flip: neighbour exchange "
-  "without losing the bond; 0 = never)", "choice (spreading: tried for Fig. 4's order-1 strain, docs/notebook.md)",
+  "without losing the bond; 0 = never)", "choice (spreading.py: 0.05 rad; 0.005 and 0.01 give Fig. 4's block the same height, docs/notebook.md)",
   lo=0, hi=1.0)
 P("relax_volume", str, "linear", "-", "relax mode: the volumetric strain kept by linear trace removal (small "
   "strain), by each particle's bonded-triangle rest area through the melted bonds (area; 2D, finite strain), or "
   "by that area restored through all bonds of the melted bonds' particles alike (isotropic; 2D, finite strain)",
-  "choice (spreading: Fig. 4 strains of order 1; make finite-strain)", choices=("linear", "area", "isotropic"))
+  "choice (linear: every scene; area and isotropic: make finite-strain, Fig. 4's former settings)", choices=("linear", "area", "isotropic"))
 P("melt", bool, True, "-", "melting on (off: refreezing only)", "choice")
 P("creep_fracture", str, "pass", "-", "with creep: pass = bonds yield at their strength and the creep pass "
   "breaks them (a broken crept bond keeps its rest overlap: no repulsion kick); law = YADE's fragile bonds",

@@ -124,7 +124,7 @@ def spreading_error(s, m):
 
 
 # spreading.py's default A_sim, and the run length that reaches 3 physical years at it
-SPREAD_A, SPREAD_T_END = 2.4e-19, 950.0
+SPREAD_A, SPREAD_T_END = 7.59e-19, 300.0
 
 
 def spreading_t_end(A=SPREAD_A):
@@ -206,7 +206,7 @@ def verifications():
         "spreading", "Continuum spreading (Fig. 4 block, base-width growth at 3 yr against full-Stokes FEM)",
         "spreading", "the full-Stokes Glen n = 3 outline (analysis/stokes_spreading.py) of the same effective block",
         [spreading_t_end(), "out_years=[0,3]"], spreading_error,
-        [dt_knob((0.3, 0.6)), a_knob([2.0, 3.0], base=3.0),
+        [dt_knob((0.3, 0.6)), a_knob([1.5, 2.0, 3.0], base=2.0, quick=[2.0, 3.0]),
          Knob("melt period K (steps)", [5, 15, 45], lambda k: [f"melt_period={k}"], 15, [15, 45]),
          Knob("A_sim (Pa^-3 s^-1)", [SPREAD_A / 2, SPREAD_A, SPREAD_A * 2],
               lambda A: [f"A={A:g}", spreading_t_end(A)], SPREAD_A, [SPREAD_A, SPREAD_A * 2]),
