@@ -30,15 +30,21 @@ PARAMS = {
     "windows": params.Param("windows", list, [0.002, 0.02, 0.05, 0.1, 0.15, 0.2], "-",
                             "edges of the |eps_zz| windows", "choice", lo=0, hi=1),
 }
-REFERENCE = "linear"      # the scheme without area rule or flips
+REFERENCE = "linear"      # the scheme without area rule or flips (with the run's melt energy)
+
+
+def energy_prefix(p):
+    """'' for the paper's melt energy (runs from before melt_energy existed used it), else 'deviatoric '."""
+    e = p.get("melt_energy", "full")
+    return "" if e == "full" else f"{e} "
 
 
 def scheme(p):
-    """A short name of a run's finite-strain scheme from its parameters."""
+    """A short name of a run's finite-strain scheme from its parameters (melt energy first unless full)."""
     default = {k: params.REGISTRY[k].default for k in ("relax_volume", "relax_flip", "local_damping",
                                                           "damp_gravity", "refreeze_rate")}
     get = lambda k: p.get(k, default[k])  # noqa: E731
-    name = get("relax_volume") + ("_flip" if get("relax_flip") else "")
+    name = energy_prefix(p) + get("relax_volume") + ("_flip" if get("relax_flip") else "")
     if any(get(k) != default[k] for k in ("local_damping", "damp_gravity", "refreeze_rate")):
         name += f" (damping {p.get('local_damping')}, refreeze {p.get('refreeze_rate')} 1/s)"
     return name
@@ -89,17 +95,18 @@ def load(dirs, edges):
 
 
 def report(runs):
-    ref = runs.get(REFERENCE)
-    lines = ["| scheme | window of -eps_zz | A / A_requested - 1 | vs linear scheme, same window "
+    lines = ["| scheme | window of -eps_zz | A / A_requested - 1 | vs linear scheme (same melt energy), same window "
              "| core area ratio J | rows |", "|---|---|---|---|---|---|"]
     for name, (run, ws) in runs.items():
+        ref_name = energy_prefix(run.params) + REFERENCE
+        ref = runs.get(ref_name)
         refw = {(w["lo"], w["hi"]): w for w in ref[1]} if ref else {}
         if run.status == "failed":
             lines.append(f"| {name} | stopped: {run.manifest.get('reason')} | – | – | – | – |")
         for w in ws:
             r = refw.get((w["lo"], w["hi"]))
             vs = "–"
-            if r is not None and name != REFERENCE:
+            if r is not None and name != ref_name:
                 q = (1 + w["rel"]) / (1 + r["rel"]) - 1
                 qe = math.hypot(w["rel_err"] / (1 + w["rel"]), r["rel_err"] / (1 + r["rel"])) * (1 + q)
                 vs = f"{100 * q:+.1f} ± {100 * qe:.1f} %"

@@ -15,7 +15,7 @@ from analysis import finite_strain
 SIGMA0, A = 3e6, 8e-22
 
 
-def fake_run(path, status="complete", A_run=A, t_end=80.0):
+def fake_run(path, status="complete", A_run=A, t_end=80.0, **settings):
     path.mkdir()
     k = A_run * (SIGMA0 / 2) ** 3
     t = np.linspace(0.0, t_end, 400)
@@ -26,7 +26,7 @@ def fake_run(path, status="complete", A_run=A, t_end=80.0):
         for row in zip(t, exx, ezz):
             f.write(",".join(repr(float(x)) for x in row) + "\n")
     pars = {"stress": SIGMA0, "A": A, "dim": 2, "relax_volume": "linear", "relax_flip": 0.0,
-            "local_damping": -1.0, "damp_gravity": False, "refreeze_rate": 0.01}
+            "local_damping": -1.0, "damp_gravity": False, "refreeze_rate": 0.01, **settings}
     man = {"scene": "glen_creep", "status": status, "reason": "particles left the domain" if status == "failed"
            else None, "parameters": {n: {"value": v, "unit": "-"} for n, v in pars.items()}}
     (path / "manifest.json").write_text(json.dumps(man))
@@ -51,3 +51,16 @@ def test_a_twice_faster_run_shows_plus_100_percent_and_a_stopped_run_is_kept(tmp
     text = finite_strain.report(runs)
     assert "stopped: particles left the domain" in text
     assert math.isfinite(ws[0]["rel_err"])
+
+
+def test_each_scheme_is_compared_with_the_linear_scheme_of_its_own_melt_energy(tmp_path):
+    # full energy: linear at A, flips at 1.1 A; deviatoric: linear at 0.8 A, flips at 0.8 A
+    dirs = [fake_run(tmp_path / "lin", A_run=A), fake_run(tmp_path / "flip", A_run=1.1 * A, relax_flip=0.05),
+            fake_run(tmp_path / "dlin", A_run=0.8 * A, melt_energy="deviatoric"),
+            fake_run(tmp_path / "dflip", A_run=0.8 * A, melt_energy="deviatoric", relax_flip=0.05)]
+    runs = finite_strain.load(dirs, [0.002, 0.05])
+    assert sorted(runs) == ["deviatoric linear", "deviatoric linear_flip", "linear", "linear_flip"]
+    rows = {ln.split("|")[1].strip(): ln.split("|")[4].strip() for ln in finite_strain.report(runs).splitlines()[2:]}
+    assert rows["linear_flip"].startswith("+10.0 ±")
+    assert rows["deviatoric linear_flip"].startswith("+0.0 ±")      # against deviatoric linear, not linear (-20 %)
+    assert rows["linear"] == rows["deviatoric linear"] == "–"
