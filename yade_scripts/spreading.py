@@ -16,12 +16,15 @@ was tuned on a spreading benchmark:
 * ``relax_flip=0.05``: Delaunay flips re-triangulate the spreading lattice (the
   30 m block's height at 6.4 yr is the same at 0.005, 0.01 and 0.05 rad);
 * ``E=1e8``, with ``A`` = 2.4e-19 (1e9 Pa / E)^0.5 Pa^-3 s^-1: the run's step count
-  grows as E at a fixed creep/elastic time ratio, and at that ratio the linear
-  scheme gives this block the same outline at E = 1e8 and 1e9 (tests/test_spreading_shapes.py);
-* ``local_damping=0.3``, near the Glen calibration's derived 0.27 (at this ratio
-  the Glen rate is the same at D = 0.27 and 0.72, docs/notebook.md);
+  grows as E at a fixed creep/elastic time ratio, and at that ratio this scheme
+  gives the block the same outline at E = 1e8 and 1e9 (tests/test_spreading_shapes.py);
+* ``local_damping=0.3``, near the Glen calibration's derived 0.27: the Glen rate is
+  the same at D = 0.27 and 0.72 at a creep/elastic time of 350 (docs/notebook.md),
+  and this block's derived 0.214 moves its heights by at most 0.4 points (make
+  fig4-variants);
 * ``eps_c=0.05`` (no fracture: a creep benchmark), ``relax_break_stretch=0`` and
-  a = 2 m (15 particles across; the 7-year run takes about 2 min on one core).
+  a = 2 m (15 particles across; the 7-year run takes 2-4 min on one core; a = 3,
+  1.5 and 1 m in make fig4-variants).
 """
 import os
 import sys
