@@ -7,14 +7,13 @@ folder) and a ``particles/`` or run folder beside it with the manifest.  One tab
 and each output time the height, base width and area error against the FEM, the run's creep
 settings and its wall time.  Bad arguments: one line naming the parameter, exit 2.
 """
-import json
 import os
 import sys
 
 import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis.run_folder import as_argument, parse_command_line, write_page  # noqa: E402
+from analysis.run_folder import RunFolder, as_argument, parse_command_line, write_page  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -34,15 +33,10 @@ def load(folder):
                 if os.path.exists(os.path.join(folder, d, "manifest.json"))), None)
     if man is None:
         raise params.ParamError("RUN_DIR", f"{folder} has no particles/manifest.json")
-    with open(man) as f:
-        m = json.load(f)
-    p = m["parameters"]
-    missing = [k for k in SETTINGS if k not in p]
-    if missing:
-        raise params.ParamError("RUN_DIR", f"{man} records no {', '.join(missing)}")
-    st = {k: p[k]["value"] for k in SETTINGS}
-    st["damping"] = m.get("info", {}).get("local_damping", p.get("local_damping", {}).get("value"))
-    return os.path.basename(os.path.normpath(folder)), st, m.get("wall_s"), m.get("status"), pd.read_csv(csv)
+    rf = RunFolder(os.path.dirname(man))
+    st = rf.require_params(*SETTINGS)
+    st["damping"] = rf.info.get("local_damping", rf.params.get("local_damping"))
+    return os.path.basename(os.path.normpath(folder)), st, rf.manifest.get("wall_s"), rf.status, pd.read_csv(csv)
 
 
 def damping(d):

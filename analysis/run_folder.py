@@ -217,6 +217,14 @@ class RunFolder:
         return {k: (v["value"] if isinstance(v, dict) and "value" in v else v)
                 for k, v in self.manifest["parameters"].items()}
 
+    def require_params(self, *names) -> dict:
+        """{name: value} of ``names`` from the manifest; raises RunFolderError naming every one it lacks."""
+        p = self.params
+        missing = [n for n in names if n not in p]
+        if missing:
+            raise RunFolderError(f"run {self.path}: its manifest records no {', '.join(missing)}")
+        return {n: p[n] for n in names}
+
     @property
     def units(self) -> dict:
         """Parameter units {name: unit} from the manifest."""

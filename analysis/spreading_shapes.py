@@ -54,15 +54,12 @@ def load(run_dir):
     rf = RunFolder(run_dir)
     csv = rf.file("compare", "fig4_compare.csv")
     try:
-        p = rf.params
+        p = rf.require_params("Lx", "Lz", "a", "E", "A", "melt_energy", "relax_volume", "relax_flip")
     except RunFolderError as e:
         raise params.ParamError("RUN_DIR", str(e)) from None
     if not os.path.exists(csv):
         raise params.ParamError("RUN_DIR", f"{run_dir} has no compare/fig4_compare.csv "
                                            "(run analysis/spreading_compare.py run=RUN_DIR)")
-    missing = [k for k in ("Lx", "Lz", "a", "E", "A", "melt_energy", "relax_volume", "relax_flip") if k not in p]
-    if missing:
-        raise params.ParamError("RUN_DIR", f"{run_dir}'s manifest records no {', '.join(missing)}")
     df = pd.read_csv(csv)
     ratio = float("nan")
     if rf.has_timeseries() and "creep_time_ratio" in rf.timeseries:
