@@ -60,3 +60,17 @@ def test_dashpot_conserves_momentum_and_damps_the_normal_velocity_only():
     F2 = dashpot_forces(x2, np.array([[1.5, 7.0, 0.0], [-1.5, -7.0, 0.0]]), np.array([[0, 1]]), 1e3)
     assert F2[0] == pytest.approx([-3e3, 0.0, 0.0])      # pushes i back, against the approach
     assert F2[1] == pytest.approx([3e3, 0.0, 0.0])
+
+
+def test_full_dashpot_damps_the_whole_relative_velocity_and_not_a_translation():
+    """Eq. 1's C' r_ij: the sliding pair is damped along y as well, the forces are internal, and a
+    rigid translation of the whole cluster feels nothing."""
+    x2 = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    F2 = dashpot_forces(x2, np.array([[1.5, 7.0, 0.0], [-1.5, -7.0, 0.0]]), np.array([[0, 1]]), 1e3, full=True)
+    assert F2[0] == pytest.approx([-3e3, -1.4e4, 0.0]) and F2[1] == pytest.approx([3e3, 1.4e4, 0.0])
+    rng = np.random.default_rng(4)
+    x = rng.random((6, 3)) * 5
+    pairs = np.array([[0, 1], [1, 2], [2, 3], [0, 4], [4, 5], [3, 5]])
+    F = dashpot_forces(x, rng.normal(size=(6, 3)), pairs, 2.0e4, full=True)
+    assert np.abs(F.sum(0)).max() < 1e-9 * np.abs(F).max()
+    assert np.abs(dashpot_forces(x, np.tile([0.3, -2.0, 1.0], (6, 1)), pairs, 2.0e4, full=True)).max() == 0.0

@@ -160,8 +160,11 @@ P("local_damping", float, -1.0, "-", "YADE local damping; -1 = derived from cont
   lo=-1, hi=1, hi_open=True)
 P("damp_gravity", bool, False, "-", "local damping acts on the net force incl. gravity (no dead band around "
   "buoyant equilibrium; free fall slowed by 1-D)", "YADE NewtonIntegrator.dampGravity")
-P("dashpot", bool, False, "-", "apply contact_damping C' as a dashpot on the relative normal velocity of touching "
-  "pairs (engines/yade/dashpot.py, every step) instead of local damping", "paper Sect. 2 (C' for collisions)")
+P("dashpot", bool, False, "-", "apply contact_damping C' as a dashpot on the relative velocity of touching "
+  "pairs (engines/yade/dashpot.py, every step; see dashpot_mode) instead of local damping", "paper Sect. 2 (C' for collisions)")
+P("dashpot_mode", str, "normal", "-", "what the dashpot damps: normal (the normal relative velocity) or full (the whole "
+  "relative velocity, as Eq. 1 writes C' r_ij and HiDEM applies it: also damps shear between neighbours)",
+  "paper Eq. 1; joeatodd/HiDEM", choices=("normal", "full"))
 P("prestress", str, "none", "-", "initial stress: none (stress-free lattice) or cryostatic (-rho g depth, creep-relaxed ice; "
   "buoyancy taken off under water)", "choice (calving: a terminus that has flowed is cryostatic)", choices=("none", "cryostatic"))
 P("strength_weibull", float, 0.0, "-", "Weibull modulus m of the bond strengths (mean kept at eps_c; 0 = all equal)",
@@ -357,7 +360,7 @@ RUN = ["out", "seed", "t_end", "dt", "dt_safety", "allow_unstable_dt", "record_e
        "snapshots", "vtk", "checkpoint_every", "restart", "threads"]
 BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity", "strength_weibull"]
 ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "friction",
-       "contact_damping", "local_damping", "damp_gravity", "prestress", "dashpot"]
+       "contact_damping", "local_damping", "damp_gravity", "prestress", "dashpot", "dashpot_mode"]
 ENV = ["g", "tilt", "floor", "floor_friction", "floor_kn", "floor_ks"]
 CREEP = ["A", "A_phys", "creep_mode", "melt_period", "melt_lambda_dt", "refreeze_rate", "melt", "melt_mode", "melt_energy",
          "creep_fracture"]

@@ -9,7 +9,9 @@ relative velocity of touching pairs, so a mode's damping ratio grows with its
 frequency and slow motion is left almost undamped.
 
 This engine applies, every step, F_i = C' [(v_j - v_i) . n] n on both particles
-of every touching pair (bonded or not; n the unit vector between centres), with
+of every touching pair (bonded or not; n the unit vector between centres), or with
+``dashpot_mode=full`` F_i = C' (v_j - v_i), the whole relative velocity as Eq. 1 writes
+it and HiDEM applies it (it also damps shear between neighbours), with
 the velocities of the last step taken from positions (leapfrog: exact).  The
 pair list is refreshed every ``refresh`` steps from YADE's real interactions.
 It runs as a PyRunner placed between the interaction loop and the integrator
@@ -26,11 +28,12 @@ from ..model.dashpot import dashpot_forces
 class Dashpot:
     name = "dashpot"
 
-    def __init__(self, sim, c, refresh=20):
+    def __init__(self, sim, c, refresh=20, full=False):
         self.O = sim.O
         self.runner = sim.runner
         self.n = sim.setup.packing.n
         self.c = float(c)
+        self.full = bool(full)
         self.K = 1
         self.refresh = int(refresh)
         self.pairs = np.empty((0, 2), dtype=np.int64)
@@ -56,7 +59,7 @@ class Dashpot:
         v = (x - self.x_prev) / O.dt
         self.x_prev = x
         if len(self.pairs):
-            F = dashpot_forces(x, v, self.pairs, self.c)
+            F = dashpot_forces(x, v, self.pairs, self.c, self.full)
             add = O.forces.addF
             for k, fk in enumerate(F.tolist()):
                 add(k, fk)
@@ -71,7 +74,7 @@ class Dashpot:
         self._pairs()
 
     def report(self):
-        return {"c_N_s_per_m": self.c, "refresh": self.refresh, "calls": self.calls,
+        return {"c_N_s_per_m": self.c, "mode": "full" if self.full else "normal", "refresh": self.refresh, "calls": self.calls,
                 "wall_per_step_s": self.wall / max(1, self.calls)}
 
 
@@ -83,7 +86,7 @@ def engine(sim, refresh=20):
     v = sim.vals
     if not (v.get("dashpot", False) and v["contact_damping"] > 0):
         return None
-    d = Dashpot(sim, v["contact_damping"], refresh)
+    d = Dashpot(sim, v["contact_damping"], refresh, v.get("dashpot_mode", "normal") == "full")
     runner = sim.py_engine(d)
     d._pairs()
     d.x_prev = sim.runner.positions()
