@@ -1,12 +1,17 @@
-"""Slope runs (paper Figs. 5-7): classify a kinetic-energy trace, final fragment spectrum.
+"""Slope runs (paper Figs. 5-7): classify a run's trace, final fragment spectrum.
 
 No YADE: pure functions on arrays and on saved run folders.
 
-A run is *surging* while its trace exceeds ``threshold``.  The slope scene classifies
-the mobile mass fraction (mass moving faster than ``surge_speed``) against
-MOBILE_THRESHOLD = 0.25 (a third of the block below its top anchor) rather than Ekin itself: on the
-frictionless bed a calved front keeps accelerating, so its kinetic energy alone
-would eventually pass any fixed level; any trace and level work here:
+A run is *surging* while its trace exceeds ``threshold``.  The slope scene's class comes from
+the *slide ratio* of its largest intact piece (the block, not its debris),
+r(t) = v_L(t) / (g sin(tilt) t), v_L that piece's downslope centre-of-mass speed: 1 for a block
+sliding freely from rest, against SLIDE_RATIO = 0.1 (:func:`classify_slide`).  On the
+frictionless bed a calved front keeps accelerating, so the total kinetic energy, or the mass
+fraction faster than ``surge_speed`` (the former measure, MOBILE_THRESHOLD = 0.25, kept as
+``classification_mobile``), count debris and a block creeping just past the speed threshold as
+surging.  A block that breaks up entirely (its largest piece under DISINTEGRATED_FRACTION of it)
+is ``disintegrated``: a fourth class, with no block left to measure.  Any trace and level work
+in :func:`classify_run`:
 
 * ``surging``   -- it crosses the threshold within the first ``early`` fraction of
   the run and stays above it to the end;
@@ -25,6 +30,12 @@ import numpy as np
 # surging: more than a quarter of the mass -- a third of the block below the 50 m top anchor --
 # moves faster than surge_speed; a front calved beyond the last anchor patch is < 10 % of the mass
 MOBILE_THRESHOLD = 0.25
+# sliding: the largest piece moves at more than a tenth of free sliding.  Measured with the calibrated
+# damping D = 0.1 (report/surge_study.md, 28 runs): every threshold in [0.042, 0.18] gives the same classes
+SLIDE_RATIO = 0.1
+# disintegrated: the largest intact piece ends with less than a tenth of the block's particles.  Measured with the
+# C'-derived damping (runs/slope): surging blocks keep 49 % (f = 0), ground ones under 1 % (f = 0.1)
+DISINTEGRATED_FRACTION = 0.1
 
 
 def classify_run(t, ekin, threshold, early=0.2, min_dip=3):
@@ -60,6 +71,36 @@ def classify_run(t, ekin, threshold, early=0.2, min_dip=3):
     if t_up - t[0] <= early * (t[-1] - t[0]):
         return {"class": "surging", "t_switch": None, "t_cross_first": t_first}
     return {"class": "switched", "t_switch": t_up, "t_cross_first": t_first}
+
+
+def slide_ratio(t, v_largest, g_par):
+    """r = v_L / (g_par t) for t > 0 (g_par = g sin(tilt) [m/s^2]); returns (t, r) without t <= 0."""
+    t = np.asarray(t, float)
+    v = np.asarray(v_largest, float)
+    if t.shape != v.shape or not g_par > 0:
+        raise ValueError("t and v_largest must have one shape, and g_par must be > 0")
+    k = t > 0
+    return t[k], v[k] / (g_par * t[k])
+
+
+def classify_slide(t, v_largest, g_par, ratio=SLIDE_RATIO, n_largest=None, n=None):
+    """The class of a run from its largest piece's downslope speed (see the module docstring):
+    :func:`classify_run` on the slide ratio against ``ratio``, with the ratio at the end.  Given the
+    largest piece's size ``n_largest`` (per record) and the block's ``n`` particles, a run whose largest
+    piece ends below DISINTEGRATED_FRACTION of the block is ``disintegrated`` (no block is left to
+    slide or stay put: its mass flows as debris), ``t_switch`` the first record below it."""
+    tt, r = slide_ratio(t, v_largest, g_par)
+    out = classify_run(tt, r, ratio)
+    out["r_final"] = float(r[-1])
+    out["r_max_after_first_fifth"] = float(r[tt >= tt[0] + 0.2 * (tt[-1] - tt[0])].max())
+    if n_largest is not None:
+        nl = np.asarray(n_largest, float)[np.asarray(t, float) > 0]
+        if nl.shape != tt.shape or not n > 0:
+            raise ValueError("n_largest must have one entry per record, and n must be > 0")
+        out["largest_fraction_final"] = float(nl[-1] / n)
+        if nl[-1] < DISINTEGRATED_FRACTION * n:
+            out.update({"class": "disintegrated", "t_switch": float(tt[np.argmax(nl < DISINTEGRATED_FRACTION * n)])})
+    return out
 
 
 def elastic_mask(n, bonds0, bonds):

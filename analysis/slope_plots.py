@@ -12,11 +12,13 @@ SWEEP_DIR holds one folder per run (data/slope_anchors.table).  Writes
 * fig6_quiescent.png  -- the same for the quiescent run with the largest anchored
   fraction below 1 (else the fully anchored one);
 * fig7_kinetic_energy.png -- Ekin(t) of every run, coloured by anchored fraction,
-  markers for runs that stay surging or quiescent, lines for runs that switched,
-  with the switch marked;
+  markers for runs that stay surging or quiescent or disintegrate, lines for runs
+  that switched, with the switch marked; beside it the class's measure, the slide ratio of the
+  largest intact piece (analysis/slope_classify.py), with its threshold;
 * fig3b_surge_fragments.png -- fragment-size distribution n(s) of the final state
   of the surging runs (pooled; the largest fragment of each run left out), with the
-  maximum-likelihood power law and its +-1 sigma band, and the paper's s^-2.3;
+  maximum-likelihood power law over s >= 2 (single particles counted apart) and its
+  +-1 sigma band, and the paper's s^-2.3;
 * sweep.json -- per run: anchored fraction, seed, class, switch time, COM
   velocities; the critical anchored fraction bracket; the fitted exponent.
 
@@ -47,9 +49,11 @@ PARAMS = {
 
 
 def load_runs(sweep):
-    """The sweep's runs: complete ones (summary, class re-derived from the mobile-mass trace) and
-    failed ones with a timeseries (class "failed"); each a dict name, dir, run (RunFolder), p
-    (parameters), m (manifest), f (anchored fraction), seed, creep, status, s (summary or None), cls."""
+    """The sweep's runs: complete ones (summary, class re-derived from the largest piece's slide ratio in
+    the timeseries) and failed ones with a timeseries (class "failed"); each a dict name, dir, run
+    (RunFolder), p (parameters), m (manifest), f (anchored fraction), seed, creep, status, s (summary or
+    None), cls.  A run recorded before the timeseries had the largest piece (``v_largest``) is refused
+    (ParamError on SWEEP_DIR): its class would come from another measure."""
     runs = []
     for rf in subruns(sweep):
         m, p = rf.manifest, rf.params
@@ -57,10 +61,14 @@ def load_runs(sweep):
              "f": p["anchor_fraction"], "seed": p["seed"], "creep": bool(p.get("creep")), "status": m.get("status")}
         if m.get("status") == "complete":
             r["s"] = rf.summary
-            # re-classified from the trace, so a change of the rule needs no rerun
+            # re-classified from the trace, so a change of the threshold needs no rerun
             ts = rf.timeseries
-            r["s"]["classification"].update(slope_classify.classify_run(ts["t"], ts["mobile"],
-                                                                        slope_classify.MOBILE_THRESHOLD))
+            if "v_largest" not in ts:
+                raise params.ParamError("SWEEP_DIR", f"{rf.path} has no v_largest record (run before the slide "
+                                        "ratio was recorded): rerun it")
+            r["s"]["classification"].update(slope_classify.classify_slide(
+                ts["t"], ts["v_largest"], p["g"] * np.sin(p["tilt"]), n_largest=ts["n_largest"],
+                n=r["s"]["particles"]))
             r["cls"] = r["s"]["classification"]["class"]
         elif m.get("status") == "failed" and rf.has_timeseries():
             r["s"], r["cls"] = None, "failed"          # stopped by the stability guard: Ekin trace only
@@ -143,44 +151,58 @@ def plot_snapshots(run, path, title):
 
 
 def plot_ke(runs, path):
+    """Fig. 7: Ekin(t) of every run (left, as the paper) and the slide ratio of its largest piece, the
+    class's measure (right, with the threshold)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fr = sorted({r["f"] for r in runs})
     cmap = plt.get_cmap("viridis")
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    thr = None
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8))
     for r in runs:
         ts = r["run"].timeseries
         c = cmap(fr.index(r["f"]) / max(1, len(fr) - 1))
         lab = f"f={r['f']:g} s{r['seed']}{'' if r['creep'] else ' no creep'} ({r['cls']})"
+        tr, rr = (slope_classify.slide_ratio(ts["t"], ts["v_largest"], r["p"]["g"] * np.sin(r["p"]["tilt"]))
+                  if "v_largest" in ts else (None, None))
         if r["cls"] == "failed":
             ax.plot(ts["t"], ts["Ekin"], "--", color="0.3", lw=1, label=lab + ": stopped unstable")
-        elif r["cls"] == "switched":
+            continue
+        if r["cls"] == "switched":
             ax.plot(ts["t"], ts["Ekin"], "-", color=c, lw=1.5, label=lab)
+            bx.plot(tr, rr, "-", color=c, lw=1.5)
             tsw = r["s"]["classification"]["t_switch"]
             k = int(np.argmin(np.abs(ts["t"] - tsw)))
             ax.plot([tsw], [ts["Ekin"].iloc[k]], "kx", ms=9, mew=2)
         else:
-            mk = "o" if r["cls"] == "surging" else "s"
-            ax.plot(ts["t"], ts["Ekin"], mk, color=c, ms=3, markevery=max(1, len(ts) // 40), label=lab, ls="none",
+            mk = {"surging": "o", "quiescent": "s"}.get(r["cls"], "^")
+            every = max(1, len(ts) // 40)
+            ax.plot(ts["t"], ts["Ekin"], mk, color=c, ms=3, markevery=every, label=lab, ls="none",
                     mfc="none" if r["creep"] else c)
-        if r["s"] is not None:
-            thr = 0.5 * slope_classify.MOBILE_THRESHOLD * r["m"]["info"]["total_mass_kg"] * r["p"]["surge_speed"] ** 2
-    if thr is not None:     # (from the last complete run)
-        ax.axhline(thr, color="0.4", ls=":", lw=1, label="Ekin of the surge threshold's mass at surge_speed")
+            bx.plot(tr, rr, mk, color=c, ms=3, markevery=every, ls="none", mfc="none" if r["creep"] else c)
+    bx.axhline(slope_classify.SLIDE_RATIO, color="0.4", ls=":", lw=1, label="threshold")
     ax.set_yscale("log")
+    bx.set_yscale("log")
     ax.set_xlabel("simulated time (s)")
-    ax.set_ylabel("kinetic energy (J)")
-    ax.set_title("Fig. 7: Ekin vs time; o surging, s quiescent, lines switched (x: switch); "
-                 "class from the mobile mass fraction", fontsize=8)
+    bx.set_xlabel("simulated time (s)")
+    ax.set_ylabel("kinetic energy, all particles (J)")
+    bx.set_ylabel("slide ratio v_L / (g sin(tilt) t), largest piece")
+    ax.set_title("Fig. 7: Ekin vs time; o surging, s quiescent, ^ disintegrated, lines switched (x: switch)",
+                 fontsize=8)
+    bx.set_title("the class's measure: the largest intact piece against free sliding", fontsize=8)
     ax.legend(fontsize=6, ncol=2)
+    bx.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
 
+FIG3B_S_MIN = 2     # the fragment analysis' convention: single particles reported apart, not fitted
+
+
 def surge_spectrum(runs):
+    """Final-state fragments of the surging runs (else the switched ones), each run's largest piece left
+    out, pooled; the pure power law fitted over s >= FIG3B_S_MIN."""
     surging = [r for r in runs if r["cls"] in ("surging",)] or [r for r in runs if r["cls"] == "switched"]
     sizes = []
     for r in surging:
@@ -189,8 +211,11 @@ def surge_spectrum(runs):
     if not sizes:
         return None
     s = np.concatenate(sizes)
-    fit = powerlaw_fit.fit_power_law(s, s_min=1)
-    return {"runs": [r["name"] for r in surging], "sizes": s, "fit": fit}
+    if np.count_nonzero(s >= FIG3B_S_MIN) < 2:
+        return None
+    fit = powerlaw_fit.fit_power_law(s[s >= FIG3B_S_MIN], s_min=FIG3B_S_MIN)
+    return {"runs": [r["name"] for r in surging], "sizes": s, "fit": fit, "s_min": FIG3B_S_MIN,
+            "singles": int(np.count_nonzero(s == 1))}
 
 
 def plot_spectrum(spec, path):
@@ -204,16 +229,17 @@ def plot_spectrum(spec, path):
     lo_err = np.minimum(bd.err[ok], 0.9 * bd.n[ok])       # (log axis: a Poisson error of one count)
     ax.errorbar(bd.centres[ok], bd.n[ok], yerr=[lo_err, bd.err[ok]], fmt="o", color="k", ms=4,
                 label=f"{len(s)} fragments, {len(spec['runs'])} surging runs")
-    ss = np.logspace(0, np.log10(s.max()), 50)
+    smin = spec["s_min"]
+    ss = np.logspace(np.log10(smin), np.log10(max(s.max(), smin + 1)), 50)
     from scipy.special import zeta
+    w = np.count_nonzero(s >= smin) / len(s)      # the fitted pmf is of s >= s_min: scale to all fragments
     for tau, st in ((fit.tau, "-"), (fit.tau - fit.tau_err, ":"), (fit.tau + fit.tau_err, ":")):
-        ax.plot(ss, ss ** -tau / zeta(tau, 1), st, color="tab:red",
-                label=f"ML power law tau = {fit.tau:.2f} +- {fit.tau_err:.2f}" if st == "-" else None)
+        ax.plot(ss, w * ss ** -tau / zeta(tau, smin), st, color="tab:red",
+                label=f"ML power law over s >= {smin}: tau = {fit.tau:.2f} +- {fit.tau_err:.2f}" if st == "-" else None)
     t = paper.TAU_SURGE
-    ax.plot(ss, ss ** -t / zeta(t, 1), "--", color="0.5", label=f"paper: s^-{t:g}")
-    single = int(np.count_nonzero(s == 1))
-    ax.text(0.03, 0.03, f"{single} of {len(s)} fragments are single particles", transform=ax.transAxes,
-            fontsize=7)
+    ax.plot(ss, w * ss ** -t / zeta(t, smin), "--", color="0.5", label=f"paper: s^-{t:g}")
+    ax.text(0.03, 0.03, f"{spec['singles']} of {len(s)} fragments are single particles (not fitted)",
+            transform=ax.transAxes, fontsize=7)
     ax.set_ylim(max(ax.get_ylim()[0], 1e-3 * bd.n[ok].min()), None)
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -288,7 +314,8 @@ def main(argv):
             plot_spectrum(spec, os.path.join(figdir, "fig3b_surge_fragments.png"))
             f = spec["fit"]
             out["fig3b"] = {"runs": spec["runs"], "fragments": int(len(spec["sizes"])), "tau": f.tau,
-                            "tau_err": f.tau_err, "paper_tau": paper.TAU_SURGE}
+                            "tau_err": f.tau_err, "paper_tau": paper.TAU_SURGE, "s_min": spec["s_min"],
+                            "fitted": int(f.n), "singles": spec["singles"]}
     path = kw["out"] or os.path.join(sweep, "sweep.json")
     with open(path, "w") as fh:
         json.dump(out, fh, indent=1, default=float)

@@ -20,7 +20,8 @@ E_L; the dimensionless ``slide ratio``
 the speed of the largest piece against that of a block sliding freely from rest (r = 1 without damping).
 A snapshot is *sliding* when r >= ``ratio``.  A run is ``surging`` when every snapshot after t = 0 slides,
 ``quiescent`` when its last one does not, ``switched`` when an earlier one does not and the last one
-does.  P(surge | f) counts surging and switched runs.
+does; ``disintegrated`` when its largest piece ends under a tenth of the block (slope_classify): no block is
+left, its mass goes downslope as debris.  P(surge | f) counts every run that does not stay quiescent.
 
 Statistics (pure functions, tested on synthetic data): :func:`clopper_pearson` (exact binomial interval),
 :func:`fit_logistic` (maximum likelihood of P(surge | f) = 1 / (1 + exp((f - f50) / w)), w > 0, with a
@@ -241,12 +242,18 @@ def phase_trace(rf):
 
 
 def classify_phase(trace, ratio):
-    """surging / switched / quiescent from a phase_trace (see the module docstring), and the first
-    snapshot time of the final sliding stretch (None if it does not end sliding)."""
+    """surging / switched / quiescent / disintegrated from a phase_trace (see the module docstring), and the
+    first snapshot time of the final sliding stretch (None if it does not end sliding), or for a block whose
+    largest piece ends below slope_classify.DISINTEGRATED_FRACTION of the first snapshot's, the first
+    snapshot below it."""
     r = [row["r"] for row in trace if row["r"] is not None]
     t = [row["t"] for row in trace if row["r"] is not None]
     if not r:
         raise ValueError("need a snapshot after t = 0")
+    if "largest" in trace[0]:
+        cut = slope_classify.DISINTEGRATED_FRACTION * trace[0]["largest"]
+        if trace[-1]["largest"] < cut:
+            return "disintegrated", next(row["t"] for row in trace if row["largest"] < cut)
     slide = [x >= ratio for x in r]
     if not slide[-1]:
         return "quiescent", None
@@ -433,7 +440,7 @@ def study(folders, conf=0.95, ratio=0.1, n_boot=400, ratio_alt=0.025):
     by_class = {}
     for key, get in (("old", lambda r: r["old"]), ("new", lambda r: cls[r["name"]][0])):
         by_class[key] = {}
-        for c in ("surging", "switched", "quiescent"):
+        for c in ("surging", "switched", "quiescent", "disintegrated"):
             rs = [r for r in runs if get(r) == c]
             if not rs:
                 continue
@@ -582,7 +589,8 @@ def markdown(res):
             f"{_g(s[q]['surging_min'])} / {_g(s[q]['others_max'])} = {_g(s[q]['ratio'])}" for q in ("r", "E_L", "E_tot"))
             + " |")
     L += ["", "## P(surge | f)", ""]
-    for key, title in (("new", f"largest fragment slides at t_end (surging or switched, r >= {res['ratio']:g})"),
+    for key, title in (("new", f"largest fragment slides at t_end or the block disintegrates (surging, switched or "
+                               f"disintegrated, r >= {res['ratio']:g})"),
                        ("new_alt", f"the same with the lower threshold r >= {res['ratio_alt']:g} (sensitivity)"),
                        ("old", "old classification (surging or switched by the mobile mass fraction)")):
         pr = res["probability"][key]

@@ -31,6 +31,13 @@ def test_frictionless_block_accelerates_at_g_sin_theta(scene_runner):
     assert s["first_fracture_s"] is None or s["first_fracture_s"] > 0.3
     a = s["early_acceleration"]["a_x_m_s2"]
     assert a == pytest.approx(G * np.sin(TILT), rel=0.02), s["early_acceleration"]
+    # the class's measure on the same analytic slide: the intact block is the largest piece, and it
+    # moves at g sin(theta) t, a slide ratio of 1
+    ts = pd.read_csv(r.out + "/timeseries.csv")
+    assert (ts["n_largest"] == s["particles"]).all()
+    np.testing.assert_allclose(ts["v_largest"], ts["vx_com"], rtol=1e-9, atol=1e-12)
+    c = s["classification"]
+    assert c["class"] == "surging" and c["r_final"] == pytest.approx(1.0, rel=0.03), c
 
 
 def test_fully_anchored_block_does_not_slide(scene_runner):
@@ -41,6 +48,7 @@ def test_fully_anchored_block_does_not_slide(scene_runner):
     # elastically (bond shear and the bed's tangential springs: about 1 mm) and comes to rest
     assert abs(ts["x_com"].iloc[-1] - ts["x_com"].iloc[0]) < 5e-3
     assert abs(ts["vx_com"].iloc[-5:]).max() < 1e-3
+    assert json.load(open(r.out + "/summary.json"))["classification"]["class"] == "quiescent"
     idx = pd.read_csv(r.out + "/snapshots/snapshots.csv")
     p0 = pd.read_csv(r.out + "/snapshots/" + idx["particles"].iloc[0])
     p1 = pd.read_csv(r.out + "/snapshots/" + idx["particles"].iloc[-1])
@@ -199,3 +207,27 @@ def test_slope_restart_equals_uninterrupted(scene_runner):
     r1 = scene_runner("slope", *one, "t_end=0.4", "restart=1", sub="split1")
     assert r1.rc == 0 and "starting from t=0" not in r1.stderr, r1.stderr
     assert r1.read("timeseries.csv") == f1.read("timeseries.csv")
+
+
+def test_slide_classifier_tells_a_sliding_block_from_creep_and_a_late_release():
+    """The slide ratio r = v_L / (g sin(theta) t) is 1 for a free slide from rest (any damping below 1
+    scales it), and falls as 1/t for a block creeping at a steady speed."""
+    gp = G * np.sin(TILT)
+    c = slope_classify.classify_slide(T, 0.5 * gp * T, gp)               # damped slide: r = 0.5
+    assert c["class"] == "surging" and c["r_final"] == pytest.approx(0.5)
+    c = slope_classify.classify_slide(T, np.full_like(T, 0.5), gp)        # creeping at 0.5 m/s
+    assert c["class"] == "quiescent" and c["r_final"] == pytest.approx(0.5 / (gp * 100))
+    late = slope_classify.classify_slide(T, np.where(T < 50, 0.1, 0.1 + gp * (T - 50)), gp)
+    assert late["class"] == "switched" and 50 < late["t_switch"] < 60, late     # r = 0.1 at t = 55.6
+    with pytest.raises(ValueError):
+        slope_classify.classify_slide(T, T, 0.0)
+
+
+def test_slide_classifier_calls_a_block_ground_to_debris_disintegrated():
+    gp = G * np.sin(TILT)
+    n = 1000
+    nl = np.where(T < 40, n, np.maximum(2, n - 20 * (T - 40))).astype(int)    # below 100 from t = 85
+    c = slope_classify.classify_slide(T, 0.15 * gp * T, gp, n_largest=nl, n=n)
+    assert c["class"] == "disintegrated" and c["t_switch"] == pytest.approx(85.25, abs=0.3), c
+    kept = slope_classify.classify_slide(T, 0.7 * gp * T, gp, n_largest=np.full_like(T, 490), n=n)
+    assert kept["class"] == "surging"          # a surging block that shed half its mass as debris

@@ -118,6 +118,8 @@ def test_classify_phase_free_slide_creep_and_late_release():
     assert sp.classify_phase(_trace(lambda t: 0.2), 0.1)[0] == "quiescent"
     late = sp.classify_phase(_trace(lambda t: 0.9 * G_PAR * max(t - 9.0, 0.0)), 0.1)
     assert late == ("switched", 11.25)
+    ground = [dict(row, largest=n) for row, n in zip(_trace(lambda t: 0.9 * G_PAR * t), (1000, 990, 400, 60, 2))]
+    assert sp.classify_phase(ground, 0.1) == ("disintegrated", 11.25)
 
 
 def _write_run(path, blocks, tilt=np.pi / 10, anchor_top=10.0):

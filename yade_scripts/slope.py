@@ -8,16 +8,18 @@ base, and ``anchor_fraction`` of the lower base in ``anchor_count`` equal patche
 The upper vertical edge carries the overburden of an upstream slab of the same
 thickness, rho g cos(tilt) depth (permanent forces).  Creep on, A = 5e-19 (about
 1e5 x real ice): physical time = simulated time x A / A_phys.  Damping: YADE local
-damping D = 0.1 at every resolution (``local_damping``), a calibration against the
-paper's Figs. 5 and 6 (docs/scene_choices.md).
+damping derived from the paper's C' = 1e5 N s/m as in every other scene
+(``local_damping=-1``: D = 0.044 at a = 2.5 m, 0.27 at a = 1 m); ``dashpot=1`` applies C'
+on relative velocities instead (paper Eq. 1).
 
 summary.json: centre-of-mass velocity (simulated m/s and physical m/day), the
-run's class from its kinetic-energy trace (surging / quiescent / switched, switch
-time; analysis/slope_classify.py, on the mass fraction moving faster than
-``surge_speed``), the early acceleration of the centre of mass (before the first
-bond breaks), the overburden totals, and the fragment-size spectrum of the final
-state with power-law fits.  The ``viscous`` column of timeseries.csv counts the
-particles with a broken bond (against the full lattice).
+run's class (surging / quiescent / switched, switch time; analysis/slope_classify.py)
+from the slide ratio of its largest intact piece, v_L / (g sin(tilt) t), and
+(``classification_mobile``) from the mass fraction moving faster than ``surge_speed``,
+the early acceleration of the centre of mass (before the first bond breaks), the
+overburden totals, and the fragment-size spectrum of the final state with power-law
+fits.  timeseries.csv: ``viscous`` counts the particles with a broken bond (against
+the full lattice), ``v_largest`` and ``n_largest`` the largest piece's speed and size.
 """
 import os
 import sys
@@ -26,14 +28,13 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
-from engines.model import bed as bed_model, lattice  # noqa: E402
+from engines.model import bed as bed_model, graph, lattice  # noqa: E402
 from engines.run import checks, params, scene  # noqa: E402
-from engines.yade import bed, creep  # noqa: E402
+from engines.yade import bed, creep, dashpot  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["creep"] + params.CREEP + params.SLOPE,
                       Lx=200.0, Lz=50.0, a=2.5, t_end=15.0, tilt=0.3141592653589793, floor="rigid",
-                      floor_friction=0.0, creep=True, A=5e-19, record_every=0.1, porosity=0.01,
-                      local_damping=0.1)
+                      floor_friction=0.0, creep=True, A=5e-19, record_every=0.1, porosity=0.01)
 SECONDS_PER_DAY = 86400.0
 
 
@@ -71,9 +72,13 @@ def build(sim):
         fast = float(mass[np.linalg.norm(vel, axis=1) > v["surge_speed"]].sum() / M)
         bonds = r.bond_scan()[0]
         deg = np.bincount(bonds.ravel(), minlength=n)
+        labels, sizes = graph.components(n, bonds)
+        big = labels == int(np.argmax(sizes))          # the largest intact piece: the block, not its debris
+        v_big = float((mass[big] * vel[big, 0]).sum() / mass[big].sum())
         return {"x_com": float((mass * pos[:, 0]).sum() / M), "z_com": float((mass * pos[:, 2]).sum() / M),
                 "vx_com": float(mom[0] / M), "vz_com": float(mom[2] / M),
-                "viscous": int(np.count_nonzero(deg < deg0)), "mobile": fast}
+                "viscous": int(np.count_nonzero(deg < deg0)), "mobile": fast,
+                "v_largest": v_big, "n_largest": int(sizes.max())}
     r.measures.append(measure)
 
 
@@ -84,6 +89,7 @@ def engines(sim):
         b.resetter,              # ForceResetter
         b.collider,              # InsertionSortCollider: spheres and floor boxes
         b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        dashpot.engine(sim),     # PyRunner: C' on relative velocities (None unless dashpot=1), before the integrator
         b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
         creep.engine(sim) if sim.vals["creep"] else None,   # PyRunner every melt_period steps: Glen creep
     ]
@@ -117,10 +123,18 @@ def summarize(sim):
         s["early_acceleration"] = {"a_x_m_s2": float(2 * c[0]), "g_sin_tilt": float(g_par),
                                    "t_fit_end_s": float(t[k_end - 1]), "records": k_end}
     s["first_fracture_s"] = None if intact.all() else float(t[k_end])
+    g_par = v["g"] * np.sin(v["tilt"])
+    cl = (slope_classify.classify_slide(t, ts["v_largest"].to_numpy(), g_par, n_largest=ts["n_largest"].to_numpy(),
+                                        n=pk.n) if g_par > 0 else
+          {"class": None, "t_switch": None, "why": "no downslope gravity (tilt = 0): no free slide to compare with"})
+    s["classification"] = {**cl, "measure": "slide ratio v_L / (g sin(tilt) t) of the largest intact piece",
+                           "threshold": slope_classify.SLIDE_RATIO,
+                           "largest_piece_final": int(ts["n_largest"].iloc[-1]),
+                           "v_largest_final_m_s": float(ts["v_largest"].iloc[-1])}
     cl = slope_classify.classify_run(t, ts["mobile"].to_numpy(), slope_classify.MOBILE_THRESHOLD)
-    s["classification"] = {**cl, "measure": "mobile mass fraction (speed > surge_speed)",
-                           "threshold": slope_classify.MOBILE_THRESHOLD, "surge_speed_m_s": v["surge_speed"],
-                           "Ekin_at_threshold_J": 0.5 * slope_classify.MOBILE_THRESHOLD * M * v["surge_speed"] ** 2}
+    s["classification_mobile"] = {**cl, "measure": "mobile mass fraction (speed > surge_speed)",
+                                  "threshold": slope_classify.MOBILE_THRESHOLD, "surge_speed_m_s": v["surge_speed"],
+                                  "Ekin_at_threshold_J": 0.5 * slope_classify.MOBILE_THRESHOLD * M * v["surge_speed"] ** 2}
     s["Ekin"] = {"max_J": float(ek.max()), "final_J": float(ek[-1]), "mean_last_tenth_J": float(ek[late].mean())}
     s["anchor_fraction"] = v["anchor_fraction"]
     s["anchored_length_m"] = r.info["anchored_length_m"]
