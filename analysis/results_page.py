@@ -385,9 +385,16 @@ def slope(R):
                      "t_switch": (s.get("classification") or {}).get("t_switch"),
                      "v": (s.get("com_velocity") or {}).get("last_tenth_m_per_day"),
                      "fractured": (s.get("creep") or {}).get("fractured"),
-                     "a": val("a"), "t_end": val("t_end"), "D": val("local_damping")})
+                     "a": val("a"), "t_end": val("t_end"),
+                     "D": round((m.get("info") or {}).get("local_damping", val("local_damping")), 4)})
     if not runs:
         return None
+    # the classes as make fig7 derives them from each run's trace (sweep.json), so that every run is judged
+    # by today's rule whatever code wrote its summary
+    derived = {x["run"]: x for x in (read_json(R.path("slope", "sweep.json")) or {}).get("runs", [])}
+    for r in runs:
+        if r["name"] in derived and r["status"] == "complete":
+            r["cls"], r["t_switch"] = derived[r["name"]]["class"], derived[r["name"]].get("t_switch_s")
     main = [r for r in runs if r["creep"]] or runs
     crit = critical_bracket(main)
     tab = []
@@ -406,7 +413,7 @@ def slope(R):
     md = ["## Slope and surge (Figs. 5–7, 3B; `make fig5 fig6 fig7 fig3b`)", "",
           f"`slope.py` sweep of the anchored fraction f of the lower base (`data/slope_anchors.table`; a = "
           f"{', '.join(f'{x:g}' for x in a)} m, t_end = {', '.join(f'{x:g}' for x in te)} s, local damping D = "
-          f"{', '.join(f'{x:g}' for x in dd)}). Speed: centre of mass over the last tenth of the run, in "
+          f"{', '.join(f'{x:g}' for x in dd)}; class from the largest intact piece's slide ratio). Speed: centre of mass over the last tenth of the run, in "
           "physical m/day (simulated s × A/A_phys).", "",
           table(["run", "f", "seed", "creep", "class", "switch (s)", "speed (m/day)", "bonds fractured", "status"],
                 tab), ""]
@@ -420,7 +427,8 @@ def slope(R):
                   f"{', '.join(f'{v:.2f}' for v in surge_v)} m/day (paper: of order {PAPER_SURGE_M_PER_DAY:g}).")
     if f3b.get("tau") is not None:
         md.append(f"- Surge debris (Fig. 3B, runs {', '.join(f3b.get('runs', []))}; {f3b.get('fragments')} "
-                  f"fragments): τ = {pm(f3b['tau'], f3b['tau_err'])} against the paper's {PAPER_TAU_SURGE} "
+                  f"fragments without each run's largest, {f3b.get('singles')} of them single particles; fit over "
+                  f"s ≥ {f3b.get('s_min', 1)}, {f3b.get('fitted')} fragments): τ = {pm(f3b['tau'], f3b['tau_err'])} against the paper's {PAPER_TAU_SURGE} "
                   f"({sigmas(f3b['tau'], f3b['tau_err'], PAPER_TAU_SURGE):.0f} σ; `runs/slope/sweep.json`).")
     md += ["", f"Runs: `runs/slope/` ({R.state('slope')}; revision {R.revs('slope')})."]
     head = []
@@ -431,7 +439,8 @@ def slope(R):
     status = [["slope and surge (Figs. 5–7)", "; ".join(head) + f"; classes: {', '.join(classes)}",
                f"surge ≈ {PAPER_SURGE_M_PER_DAY:g} m/day", R.state("slope")]]
     if f3b.get("tau") is not None:
-        status.append(["surge debris (Fig. 3B)", f"τ = {pm(f3b['tau'], f3b['tau_err'])}", f"τ = {PAPER_TAU_SURGE}",
+        status.append(["surge debris (Fig. 3B)", f"τ = {pm(f3b['tau'], f3b['tau_err'])} over s ≥ {f3b.get('s_min', 1)} "
+                       f"({f3b.get('fitted')} fragments; {f3b.get('singles')} single particles apart)", f"τ = {PAPER_TAU_SURGE}",
                        f"{sigmas(f3b['tau'], f3b['tau_err'], PAPER_TAU_SURGE):.0f} σ from the paper"])
     return "\n".join(md), status
 
@@ -537,10 +546,16 @@ def surge_study(report):
     if not doc or not doc.get("probability"):
         return None
     b = doc["probability"]["new"]["bracket"]
-    pooled = b["pooled_from"]
-    head = [f"surge bracket ({b['last_with_a_surge']:g}, {b['no_surge_from']:g}] by the largest piece's speed "
-            f"(r ≥ {doc['ratio']:g}): {pooled['surge']}/{pooled['n']} surge from f = {b['no_surge_from']:g}, "
-            f"P < {pooled['ci'][1]:.2f}"]
+    pooled = b.get("pooled_from")
+    g = lambda x: "–" if x is None else f"{x:g}"  # noqa: E731   (None: no such f in the runs)
+    head = [f"quiescence bracket ({g(b['last_with_a_surge'])}, {g(b['no_surge_from'])}] by the largest piece "
+            f"(slides at r ≥ {doc['ratio']:g} or breaks up)"]
+    if pooled:
+        head[0] += (f": {pooled['surge']}/{pooled['n']} leave quiescence from f = {g(b['no_surge_from'])}, "
+                    f"P < {pooled['ci'][1]:.2f}")
+    lo = doc["probability"]["new"].get("logistic") or {}
+    if lo.get("f50") is not None:
+        head.append(f"f50 = {lo['f50']:.2f} ({lo['ci'][0]:.2f}, {lo['ci'][1]:.2f})")
     fit = doc.get("fig3b", {}).get("fits", {}).get("2", {}).get("power_law")
     if fit:
         head.append(f"Fig. 3B τ = {pm(fit['tau'], fit['tau_err'])} over s ≥ 2")
@@ -549,8 +564,8 @@ def surge_study(report):
           f"{len(doc['runs'])} creep runs of the slope sweep and its extra seeds; phase from the largest intact "
           "piece's downslope speed against free sliding.", "", *["- " + h + "." for h in head]]
     if old:
-        md.append(f"- By the old total-Ekin classes the bracket is ({old.get('last_with_a_surge', float('nan')):g}, "
-                  f"{old.get('no_surge_from', float('nan')):g}].")
+        md.append(f"- By the old mobile-mass classes the bracket is ({g(old.get('last_with_a_surge'))}, "
+                  f"{g(old.get('no_surge_from'))}] (–: every run counts as surging or switched).")
     md += ["", "Table: `report/surge_study.md`."]
     return "\n".join(md), [["slope: surge probability (`make surge-study`)", "; ".join(head), "τ = 2.3",
                              f"{len(doc['runs'])} runs, {doc['conf']:.0%} intervals"]]
