@@ -34,6 +34,8 @@ help:
 	@echo "make regress-spread  re-measure which goldens are chaotic and their tolerances (dt moved by 1-3 ulp)"
 	@echo "make calving-map  outcome map of the calving block (arrest/calving/grinding over start, damping, eps_c, shear) -> report/calving_map.md"
 	@echo "make surge-study  P(surge | f) over more seeds, phase measure, Fig. 3B fit and surge speed -> report/surge_study.md"
+	@echo "make slope-damping  the slope's end members under each damping and at a = 2.5 to 1.67 m -> report/slope_damping.md"
+	@echo "make slope-damping-fine  the unanchored slope block at a = 1.25 m (read by make slope-damping when present)"
 	@echo "make calving-changes  the map's arrest cells with a waterline notch or a bed drop under the front (issue 16) -> report/calving_changes.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
@@ -319,7 +321,7 @@ $(FIG)/fig3b_surge_fragments.png: $(SLOPE_DIR)/.done $(SLOPE_PLOT_DEPS)
 	$(SLOPE_PLOT) only=fig3b
 # ---- surge study (issue 19): P(surge | f) with more seeds, the phase of each run from its largest fragment,
 # Fig. 3B's fit over s >= 2 with goodness of fit, the surge speed in m/day.  data/slope_seeds.table: seeds 3-5 at
-# f = 0.1, 0.15, 0.2 and seeds 1-3 at f = 0.05 (12 runs of yade_scripts/slope.py, default resolution only; 3-12 min
+# f = 0.2, 0.3, 0.4 and seeds 1-3 at f = 0.05 (12 runs of yade_scripts/slope.py, default resolution only; 3-12 min
 # each, jobs=N to change the 2 at a time); with the default sweep's runs -> report/surge_study.md (+ .json) and
 # $(FIG)/surge_probability.png (analysis/surge_probability.py, no YADE, about 1 min).  Not part of make figures.
 SEEDS_DIR := $(RUNS)/slope_seeds
@@ -343,6 +345,29 @@ slope-long: $(SLOPE_DIR_default)/.done $(SEEDS_DIR)/.done
 	  creep=1 'snapshots=[0,3.75,7.5,11.25,15,18.75,22.5,26.25]'
 	-CI=1 $(PY) yade_scripts/slope.py out=$(RUNS)/slope_long/f0.05_s1 restart=1 t_end=26.25 anchor_fraction=0.05 \
 	  seed=1 creep=1 'snapshots=[0,3.75,7.5,11.25,15,18.75,22.5]'
+
+# ---- slope damping (issue 19): which damping holds the paper's end members (f = 0 surges, f = 1 stays put), and
+# whether they hold across a.  data/slope_damping.table: 11 runs of yade_scripts/slope.py (the former calibrated
+# D = 0.1, C' as a dashpot on the normal and on the whole relative velocity, the default C'-derived D at a = 2 and
+# 1.67 m; 2-8 min each, two at a time, about 25 min), with the default sweep's f = 0 and f = 1 runs and, when
+# present, make slope-damping-fine's a = 1.25 m run -> report/slope_damping.md (+ .json; analysis/slope_damping.py,
+# no YADE).  make slope-damping-fine: data/slope_damping_fine.table, f = 0 at a = 1.25 m (about 30 min).
+# Not part of make figures.
+SLOPE_DAMPING_DIR := $(RUNS)/slope_damping
+.PHONY: slope-damping
+$(SLOPE_DAMPING_DIR)/.done: $(call deps,yade_scripts/slope.py engines/run/batch.py) data/slope_damping.table data/calibration.json | setup
+	-$(PY) -m engines.run.batch data/slope_damping.table yade_scripts/slope.py jobs=$(or $(jobs),2)
+	touch $@
+slope-damping: report/slope_damping.md
+report/slope_damping.md: $(SLOPE_DIR_default)/.done $(SLOPE_DAMPING_DIR)/.done $(wildcard $(SLOPE_DAMPING_DIR)_fine/.done) \
+		$(call deps,analysis/slope_damping.py)
+	$(PY) analysis/slope_damping.py $(SLOPE_DAMPING_DIR) $(SLOPE_DIR_default) \
+	  $(if $(wildcard $(SLOPE_DAMPING_DIR)_fine/.done),$(SLOPE_DAMPING_DIR)_fine) report=$@
+.PHONY: slope-damping-fine
+slope-damping-fine: $(SLOPE_DAMPING_DIR)_fine/.done
+$(SLOPE_DAMPING_DIR)_fine/.done: $(call deps,yade_scripts/slope.py engines/run/batch.py) data/slope_damping_fine.table data/calibration.json | setup
+	-$(PY) -m engines.run.batch data/slope_damping_fine.table yade_scripts/slope.py jobs=1
+	touch $@
 
 # ---- results page (README status, report/results.md)
 # make results: report/results.md, the README's status block and docs/parameters.md from the outputs of
