@@ -56,14 +56,17 @@ def split_argv(argv):
     return positional, words
 
 
-def parse_command_line(argv, table, what, name="RUN_DIR"):
+def parse_command_line(argv, table, what, name="RUN_DIR", exist=False):
     """(run folders, options) of an analysis command line: the ``key=value`` words parsed with
     ``table`` (engines.run.params), then a ParamError naming ``name`` unless at least one folder
-    (``what``, e.g. "glen_creep run folder") is given."""
+    (``what``, e.g. "glen_creep run folder") is given, and with ``exist`` unless each one exists."""
     dirs, words = split_argv(argv)
     opts, _ = parse(table, words)
     if not dirs:
         raise ParamError(name, f"give at least one {what}")
+    for d in dirs if exist else ():
+        if not os.path.isdir(d):
+            raise ParamError(name, f"no folder {d}")
     return dirs, opts
 
 

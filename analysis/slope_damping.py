@@ -20,7 +20,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import fragments, slope_classify  # noqa: E402
-from analysis.run_folder import split_argv, subruns  # noqa: E402
+from analysis.run_folder import parse_command_line, subruns  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -91,14 +91,8 @@ def markdown(rows, ver):
 
 
 def main(argv):
-    pos, words = split_argv(argv)
     try:
-        kw, _ = params.parse(PARAMS, words)
-        if not pos:
-            raise params.ParamError("RUNS_DIR", "give at least one folder of slope runs")
-        for d in pos:
-            if not os.path.isdir(d):
-                raise params.ParamError("RUNS_DIR", f"no folder {d}")
+        pos, kw = parse_command_line(argv, PARAMS, "folder of slope runs", "RUNS_DIR", exist=True)
     except params.ParamError as e:
         params.fail(e)
     rows = []
