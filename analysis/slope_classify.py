@@ -83,6 +83,15 @@ def slide_ratio(t, v_largest, g_par):
     return t[k], v[k] / (g_par * t[k])
 
 
+def disintegration_time(t, n_largest, n):
+    """The first time the largest intact piece (``n_largest`` particles per record at times ``t``) is
+    below DISINTEGRATED_FRACTION of the block's ``n``, if it ends there (the block disintegrated);
+    else None."""
+    nl = np.asarray(n_largest, float)
+    cut = DISINTEGRATED_FRACTION * n
+    return float(np.asarray(t, float)[np.argmax(nl < cut)]) if nl[-1] < cut else None
+
+
 def classify_slide(t, v_largest, g_par, ratio=SLIDE_RATIO, n_largest=None, n=None):
     """The class of a run from its largest piece's downslope speed (see the module docstring):
     :func:`classify_run` on the slide ratio against ``ratio``, with the ratio at the end.  Given the
@@ -98,8 +107,9 @@ def classify_slide(t, v_largest, g_par, ratio=SLIDE_RATIO, n_largest=None, n=Non
         if nl.shape != tt.shape or not n > 0:
             raise ValueError("n_largest must have one entry per record, and n must be > 0")
         out["largest_fraction_final"] = float(nl[-1] / n)
-        if nl[-1] < DISINTEGRATED_FRACTION * n:
-            out.update({"class": "disintegrated", "t_switch": float(tt[np.argmax(nl < DISINTEGRATED_FRACTION * n)])})
+        t_dis = disintegration_time(tt, nl, n)
+        if t_dis is not None:
+            out.update({"class": "disintegrated", "t_switch": t_dis})
     return out
 
 

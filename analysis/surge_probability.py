@@ -251,9 +251,10 @@ def classify_phase(trace, ratio):
     if not r:
         raise ValueError("need a snapshot after t = 0")
     if "largest" in trace[0]:
-        cut = slope_classify.DISINTEGRATED_FRACTION * trace[0]["largest"]
-        if trace[-1]["largest"] < cut:
-            return "disintegrated", next(row["t"] for row in trace if row["largest"] < cut)
+        t_dis = slope_classify.disintegration_time([row["t"] for row in trace], [row["largest"] for row in trace],
+                                                   trace[0]["largest"])
+        if t_dis is not None:
+            return "disintegrated", t_dis
     slide = [x >= ratio for x in r]
     if not slide[-1]:
         return "quiescent", None
