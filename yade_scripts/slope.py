@@ -113,17 +113,16 @@ def summarize(sim):
                          "max_sim_m_per_s": float(ts["vx_com"].max()),
                          "displacement_m": float(ts["x_com"].iloc[-1] - ts["x_com"].iloc[0]),
                          "time_scale_A_over_A_phys": scale}
+    g_par = v["g"] * np.sin(v["tilt"])          # gravity along the slope [m/s^2]
     # early acceleration: quadratic fit of x_com while every bond is intact
     b0 = r.info["bonds_initial"]
     intact = ts["bonds"].to_numpy() >= b0
     k_end = int(np.argmin(intact)) if not intact.all() else len(t)
     if k_end >= 4:
         c = np.polyfit(t[:k_end], ts["x_com"].to_numpy()[:k_end], 2)
-        g_par = v["g"] * np.sin(v["tilt"])
         s["early_acceleration"] = {"a_x_m_s2": float(2 * c[0]), "g_sin_tilt": float(g_par),
                                    "t_fit_end_s": float(t[k_end - 1]), "records": k_end}
     s["first_fracture_s"] = None if intact.all() else float(t[k_end])
-    g_par = v["g"] * np.sin(v["tilt"])
     cl = (slope_classify.classify_slide(t, ts["v_largest"].to_numpy(), g_par, n_largest=ts["n_largest"].to_numpy(),
                                         n=pk.n) if g_par > 0 else
           {"class": None, "t_switch": None, "why": "no downslope gravity (tilt = 0): no free slide to compare with"})
