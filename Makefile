@@ -349,9 +349,9 @@ slope-long: $(SLOPE_DIR_default)/.done $(SEEDS_DIR)/.done
 # ---- slope damping (issue 19): which damping holds the paper's end members (f = 0 surges, f = 1 stays put), and
 # whether they hold across a.  data/slope_damping.table: 11 runs of yade_scripts/slope.py (the former calibrated
 # D = 0.1, C' as a dashpot on the normal and on the whole relative velocity, the default C'-derived D at a = 2 and
-# 1.67 m; 2-8 min each, two at a time, about 25 min), with the default sweep's f = 0 and f = 1 runs and, when
+# 1.67 m; 3-22 min each and 64 min two at a time, measured with a third run on the 2 cores), with the default sweep's f = 0 and f = 1 runs and, when
 # present, make slope-damping-fine's a = 1.25 m run -> report/slope_damping.md (+ .json; analysis/slope_damping.py,
-# no YADE).  make slope-damping-fine: data/slope_damping_fine.table, f = 0 at a = 1.25 m (about 30 min).
+# no YADE).  make slope-damping-fine: data/slope_damping_fine.table, f = 0 at a = 1.25 m (50 min, measured the same way).
 # Not part of make figures.
 SLOPE_DAMPING_DIR := $(RUNS)/slope_damping
 .PHONY: slope-damping
