@@ -304,3 +304,42 @@ def split_reference(ref, ac, ad, bc, bd, cd):
     s1, s2 = float(heron(ac, ad, cd)), float(heron(bc, bd, cd))
     w = s1 / (s1 + s2) if s1 + s2 > 0 else 0.5
     return ref * w, ref * (1.0 - w)
+
+
+def wrap_angle(x):
+    """Angles [rad] wrapped into [-pi, pi)."""
+    return (np.asarray(x, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def body_angles_2d(qy, qw):
+    """Rotation angles [rad] about y of 2D particles (rotations about y only) from the y and w
+    components of their orientation quaternions."""
+    return 2.0 * np.arctan2(np.asarray(qy, dtype=float), np.asarray(qw, dtype=float))
+
+
+def bond_frame_2d(ij, pos):
+    """Geometry of 2D bonds (x-z plane) from particle positions ``pos`` (n, 2) [m]: centre
+    distance d [m], the bond direction's angle phi = atan2(dx, dz) [rad] (it grows with a
+    positive rotation about y, as the particles' angles do) and the unit tangent t = (n_z, -n_x)
+    along which a positive rotation about y moves a point at the normal n."""
+    d = pos[ij[:, 1]] - pos[ij[:, 0]]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    nrm = d / dist[:, None]
+    return dist, np.arctan2(d[:, 0], d[:, 1]), np.column_stack([nrm[:, 1], -nrm[:, 0]])
+
+
+def shear_displacement_2d(us_ref, phi, phi_ref, th1, th1_ref, th2, th2_ref, r1, r2):
+    """Tangential relative displacement [m] of the contact points of 2D bonds (signed along the
+    bond tangent, see bond_frame_2d) since a reference state where it was ``us_ref``:
+    r1 (dphi - dth1) + r2 (dphi - dth2), the total form of the shear increments that
+    YADE's ScGeom accumulates (relative velocity of the contact points at the spheres' radii);
+    a rigid rotation adds nothing.  The two differences are wrapped separately, so pieces that
+    turn over keep their shear."""
+    dphi = phi - phi_ref
+    return us_ref + r1 * wrap_angle(dphi - (th1 - th1_ref)) + r2 * wrap_angle(dphi - (th2 - th2_ref))
+
+
+def bending_angle_2d(th1, th2, beta_ref):
+    """Relative rotation [rad] of the two particles of 2D bonds since their bending reference
+    (YADE's total-form bending, ScGeom6D::getBending, about y): wrap(th1 - th2 - beta_ref)."""
+    return wrap_angle(th1 - th2 - beta_ref)

@@ -65,6 +65,8 @@ def check_creep(vals):
         raise ParamError("relax_volume", f"{vals['relax_volume']} is implemented for 2D (dim=2) only")
     if vals.get("relax_flip", 0.0) > 0 and (dim != 2 or vals["melt_mode"] != "relax"):
         raise ParamError("relax_flip", "flips are implemented for 2D (dim=2) relax mode only")
+    if vals.get("creep_read", "yade") == "kinematic" and (dim != 2 or vals.get("creep_fracture", "pass") != "pass"):
+        raise ParamError("creep_read", "kinematic is implemented for 2D (dim=2) with creep_fracture=pass only")
     energy = vals.get("melt_energy", "full")
     if vals["creep_mode"] == "calibrated" and calibration.creep_constant(dim, energy) is None:
         raise ParamError("creep_mode", f"no creep calibration for {dim}D, melt_energy={energy} in "

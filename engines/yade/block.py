@@ -148,7 +148,10 @@ def particle_positions(n):
 
 
 def break_bond(i):
-    """Break a bond from Python into the state the law leaves after a failure."""
+    """Break a bond from Python into the state the law leaves after a failure (nothing to do for an
+    interaction that YADE has erased)."""
+    if i.phys is None:
+        return
     i.phys.cohesionBroken = True
     i.phys.normalAdhesion = 0.0
     i.phys.shearAdhesion = 0.0

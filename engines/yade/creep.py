@@ -45,6 +45,11 @@ tension, and are erased by YADE once their spheres have separated (``unpMax`` = 
 then lags by up to K steps, and a shear slip that unloads before the pass is not caught.
 ``creep_fracture=law`` keeps YADE's fragile bonds.
 
+Reading (``creep_read``).  ``yade`` (default): every pass reads each bond's overlap, rest overlap,
+shear force and moments from O.interactions (6-16 us a bond).  ``kinematic`` (2D, pass mode):
+the engine owns the bond arrays and computes those forces from the particles' positions and
+angles (_kinematic_step), reading YADE again every ``creep_sync`` passes (_sync).
+
 Random numbers come from the engine's own seeded numpy generator, drawn once per bond per pass
 for melting and once per loose pair for refreezing, in O.interactions' order; its state is
 saved with checkpoints, so a restarted run draws the same numbers.
@@ -77,7 +82,7 @@ class Creep:
 
     def __init__(self, O, n, a, dim, rest_ref, stiffness, E, V, A, K, refreeze_rate, c=1.0, melt=True, seed=1,
                  melt_mode="relax", volume="linear", break_stretch=0.0, fracture="pass", flip=0.0, lambda_dt=0.0,
-                 energy="full", t_elastic=0.0):
+                 energy="full", t_elastic=0.0, read="yade", sync=10):
         self.O = O
         self.n = n
         self.kn, self.ks, self.kr, self.ktw = stiffness
@@ -128,6 +133,12 @@ class Creep:
         self.lam_w_avg = 0.0       # moving average of the melt-weighted rate over passes [1/s]
         self.creep_ratio = CREEP_RATIO_CAP  # creep time 1 / lam_w_avg over t_elastic [-]
         self.quasi_warned = False
+        self.read = read                # yade: read every bond from YADE each pass; kinematic: see _kinematic_step
+        self.sync_every = sync          # kinematic: passes between reads of YADE's bonds (_sync)
+        self._kin = None                # kinematic: the bond arrays this engine owns (None: read them at the next pass)
+        self._states = [O.bodies[b].state for b in range(n)] if read == "kinematic" else None
+        self.syncs = 0
+        self.sync_wall = 0.0
 
     @classmethod
     def from_sim(cls, sim, **options):
@@ -152,6 +163,11 @@ class Creep:
         dt = O.time - self.t_last
         self.t_last = O.time
         if dt <= 0:
+            return
+        if self.read == "kinematic":
+            self._kinematic_step(dt)
+            self.passes += 1
+            self.wall += time.perf_counter() - t0
             return
         n = self.n
         check = self.fracture == "pass"
@@ -208,38 +224,12 @@ class Creep:
         # the bonds' ids, rest overlaps and overlaps, kept up to date through the pass for the flips
         ij = np.array(ids, dtype=np.int64).reshape(-1, 2)[keep]
         unp_b, pen_b, alive = unp[keep], pen[keep], np.ones(len(keep), bool)
-        lam_w = 0.0                     # the melt-weighted rate [1/s] (model.melt_weighted_rate)
+        lam_w, hit = 0.0, keep[:0]
         if bonds:
-            if self.energy == "deviatoric":   # (pen - unp = -a stretch; the local mean strain taken out)
-                fn2_b = (self.kn * self.a * model.deviatoric_stretch(ij, (unp_b - pen_b) / self.a, n)) ** 2
-            else:
-                fn2_b = fn2[keep]
-            energy = model.bond_energy(fn2_b, fs2[keep], np.array(mb2)[keep], np.asarray(mt2, dtype=float)[keep],
-                                       self.kn, self.ks, self.kr, self.ktw)
-            lam = model.melt_rates(energy, self.coef)
-            self.last_max_lam_dt = float(lam.max() * dt)
-            self.max_lam_dt = max(self.max_lam_dt, self.last_max_lam_dt)
-            # fixed K: the largest bond's lambda Dt; adaptive K: the melt-weighted one (a few extreme
-            # bonds set no period, see model.melt_weighted_rate)
-            lam_w = model.melt_weighted_rate(lam)
-            coarse = lam_w * dt if self.lambda_dt > 0 else self.last_max_lam_dt
-            if coarse > LAMBDA_DT_WARN and not self.warned:
-                self.warned = True
-                what = "melt-weighted lambda*Dt" if self.lambda_dt > 0 else "lambda*K*dt"
-                fix = "lower melt_lambda_dt" if self.lambda_dt > 0 else "lower melt_period"
-                print(f"warning: creep pass too coarse at t={O.time:.4g} s: {what} = "
-                      f"{coarse:.2f} > {LAMBDA_DT_WARN} (melting under-counted); {fix}", file=sys.stderr)
-            p = model.melt_probability(lam, dt)
-            hit = np.nonzero(self.rng.random(len(bonds)) < p)[0]
-            if self.melt_mode == "break":
-                for k in hit:
-                    break_bond(bonds[k])
-                    self._forget(*ij[k])
-            elif len(hit):
-                unp_b, gone = self.relax(bonds, hit, unp_b, pen_b, ij)
-                alive[gone] = False
-            self.melted += len(hit)
-            self.check_quasi_static(lam_w)
+            fn2_b = None if self.energy == "deviatoric" else fn2[keep]
+            unp_b, gone, hit, lam_w = self._melt(bonds, ij, unp_b, pen_b, fn2_b, fs2[keep], np.array(mb2)[keep],
+                                                 np.asarray(mt2, dtype=float)[keep], dt)
+            alive[gone] = False
         if self.lambda_dt > 0:
             self.last_lam_w_dt = lam_w * dt
             self.set_period(model.next_period(self.K, self.K_max, lam_w, O.dt, self.lambda_dt))
@@ -255,6 +245,236 @@ class Creep:
         self.loose = len(loose)
         self.passes += 1
         self.wall += time.perf_counter() - t0
+
+    def _melt(self, bonds, ij, unp, pen, fn2, fs2, mb2, mt2, dt):
+        """Melting over Dt = ``dt`` of the intact ``bonds`` (body ids ``ij``, rest overlaps ``unp`` and
+        overlaps ``pen`` [m], squared forces [N^2] and moments [(N m)^2]; ``fn2`` None: the deviatoric
+        normal force).  Breaks (melt_mode=break) or relaxes the melted ones.  Returns the rest overlaps
+        after the pass, the indices of the bonds that broke, those that melted, and the melt-weighted
+        rate [1/s]."""
+        if fn2 is None:                    # (pen - unp = -a stretch; the local mean strain taken out)
+            fn2 = (self.kn * self.a * model.deviatoric_stretch(ij, (unp - pen) / self.a, self.n)) ** 2
+        energy = model.bond_energy(fn2, fs2, mb2, mt2, self.kn, self.ks, self.kr, self.ktw)
+        lam = model.melt_rates(energy, self.coef)
+        self.last_max_lam_dt = float(lam.max() * dt)
+        self.max_lam_dt = max(self.max_lam_dt, self.last_max_lam_dt)
+        # fixed K: the largest bond's lambda Dt; adaptive K: the melt-weighted one (a few extreme
+        # bonds set no period, see model.melt_weighted_rate)
+        lam_w = model.melt_weighted_rate(lam)
+        coarse = lam_w * dt if self.lambda_dt > 0 else self.last_max_lam_dt
+        if coarse > LAMBDA_DT_WARN and not self.warned:
+            self.warned = True
+            what = "melt-weighted lambda*Dt" if self.lambda_dt > 0 else "lambda*K*dt"
+            fix = "lower melt_lambda_dt" if self.lambda_dt > 0 else "lower melt_period"
+            print(f"warning: creep pass too coarse at t={self.O.time:.4g} s: {what} = "
+                  f"{coarse:.2f} > {LAMBDA_DT_WARN} (melting under-counted); {fix}", file=sys.stderr)
+        p = model.melt_probability(lam, dt)
+        hit = np.nonzero(self.rng.random(len(bonds)) < p)[0]
+        gone = hit[:0]
+        if self.melt_mode == "break":
+            for k in hit:
+                break_bond(bonds[k])
+                self._forget(*ij[k])
+            gone = hit
+        elif len(hit):
+            unp, gone = self.relax(bonds, hit, unp, pen, ij)
+        self.melted += len(hit)
+        self.check_quasi_static(lam_w)
+        return unp, gone, hit, lam_w
+
+    # -- the kinematic pass (creep_read=kinematic, 2D) ------------------------------
+    def _angles(self):
+        """The particles' current rotation angles about y [rad] (2D)."""
+        ori = [st.ori for st in self._states]
+        return model.body_angles_2d([o[1] for o in ori], [o[3] for o in ori])
+
+    def _lagged(self, bodies, pos, th):
+        """Positions (x, z) [m] and angles [rad] of ``bodies`` one step back: the state YADE's last
+        interaction loop saw (the pass runs after the integrator; x_prev = x - v dt, th_prev = th - w dt)."""
+        st = [self._states[b] for b in bodies]
+        v = np.array([(s.vel[0], s.vel[2]) for s in st]).reshape(-1, 2)
+        w = np.array([s.angVel[1] for s in st])
+        return pos[bodies] - v * self.O.dt, th[bodies] - w * self.O.dt
+
+    def _sync(self):
+        """Read the ice's bonds from YADE (as the read path does) into the arrays that the kinematic
+        pass owns, with reference states chosen so that the shadow forces equal YADE's: shear
+        displacement and bond angle at the previous step's positions (what YADE's shear force
+        refers to), the bending reference from YADE's moment.  A bond whose rest overlap YADE lowered
+        since the engine set it yielded in tension and breaks (the read path's rule); touching
+        unbonded pairs refreeze over the time since the last sync."""
+        t0 = time.perf_counter()
+        O, n = self.O, self.n
+        owned = {}
+        if self._kin is not None:
+            owned = dict(zip(map(tuple, self._kin["ij"].tolist()), self._kin["unp"].tolist()))
+        bonds, ids, unp, fsv, mby, loose = [], [], [], [], [], []
+        for i in O.interactions:
+            if not i.isReal:
+                continue
+            id1, id2 = i.id1, i.id2
+            if id1 >= n or id2 >= n:
+                continue
+            ph = i.phys
+            if ph.cohesionBroken:
+                loose.append(i)
+                continue
+            u = ph.unp
+            if u < owned.get((id1, id2), u) - 1e-12 * self.a:     # YADE lowered it: a tensile yield
+                break_bond(i)
+                self._forget(id1, id2)
+                self.fractured += 1
+                loose.append(i)
+                continue
+            bonds.append(i)
+            ids.append((id1, id2))
+            unp.append(u)
+            f = ph.shearForce
+            fsv.append((f[0], f[2]))
+            mby.append(ph.moment_bending[1])
+        ij = np.array(ids, dtype=np.int64).reshape(-1, 2)
+        pos = particle_positions(n)[:, [0, 2]]
+        th = self._angles()
+        R = self.rest_ref / 2.0
+        k = {"bonds": bonds, "ij": ij, "unp": np.array(unp, dtype=float), "r1": np.full(len(ij), R),
+             "r2": np.full(len(ij), R), "refresh": np.arange(len(ij))}
+        k.update({name: np.zeros(len(ij)) for name in ("nadh", "sadh", "tanf")})
+        self._kin = k
+        self._set_refs(np.arange(len(ij)), pos, th, np.array(fsv, dtype=float).reshape(-1, 2),
+                       np.array(mby, dtype=float))
+        self.loose = len(loose)
+        if self.refreeze_rate > 0 and loose:
+            pf = model.refreeze_probability(self.refreeze_rate, O.time - self._t_sync)
+            hit = np.nonzero(self.rng.random(len(loose)) < pf)[0]
+            new = [loose[h] for h in hit]
+            for i in new:
+                i.phys.initCohesion = True
+                self._forget(i.id1, i.id2)
+            self.refrozen += len(new)
+            if new:         # bonds from the next step on, with the unp and shear force they have now
+                ph = [i.phys for i in new]
+                add = np.array([(i.id1, i.id2) for i in new], dtype=np.int64)
+                self._append(new, add, np.array([p.unp for p in ph]), pos, th,
+                             np.array([(p.shearForce[0], p.shearForce[2]) for p in ph]), None)
+        self._t_sync = O.time
+        self._since_sync = 0
+        self.syncs += 1
+        self.sync_wall += time.perf_counter() - t0
+
+    def _set_refs(self, idx, pos, th, fs, mb):
+        """Reference states of the bonds ``idx`` such that the shadow shear force equals ``fs``
+        ((x, z) [N], YADE's at the previous step) and the bending moment equals ``mb`` (y [N m]; None:
+        a bending reference reset now, as YADE's initRotations does at the next step)."""
+        k = self._kin
+        ij = k["ij"][idx]
+        bodies = np.unique(ij)
+        lag_pos, lag_th = self._lagged(bodies, pos, th)
+        P, T = pos.copy(), th.copy()
+        P[bodies], T[bodies] = lag_pos, lag_th
+        _, phi, tan = model.bond_frame_2d(ij, P)
+        k.setdefault("us_ref", np.zeros(len(k["ij"])))
+        for name in ("phi_ref", "th1_ref", "th2_ref", "beta_ref"):
+            k.setdefault(name, np.zeros(len(k["ij"])))
+        k["us_ref"][idx] = -np.einsum("ij,ij->i", fs, tan) / self.ks     # YADE: F_s = -ks u_s
+        k["phi_ref"][idx] = phi
+        k["th1_ref"][idx], k["th2_ref"][idx] = T[ij[:, 0]], T[ij[:, 1]]
+        if mb is None:
+            k["beta_ref"][idx] = th[ij[:, 0]] - th[ij[:, 1]]
+        else:
+            k["beta_ref"][idx] = T[ij[:, 0]] - T[ij[:, 1]] - mb / self.kr
+
+    def _append(self, bonds, ij, unp, pos, th, fs, mb):
+        """Add bonds to the owned arrays (refrozen pairs), their strengths read at the next pass."""
+        k = self._kin
+        m0 = len(k["ij"])
+        k["bonds"] = k["bonds"] + list(bonds)
+        k["ij"] = np.vstack([k["ij"], ij])
+        k["unp"] = np.concatenate([k["unp"], unp])
+        for name in ("r1", "r2"):
+            k[name] = np.concatenate([k[name], np.full(len(ij), self.rest_ref / 2.0)])
+        for name in ("nadh", "sadh", "tanf", "us_ref", "phi_ref", "th1_ref", "th2_ref", "beta_ref"):
+            k[name] = np.concatenate([k[name], np.zeros(len(ij))])
+        idx = np.arange(m0, m0 + len(ij))
+        k["refresh"] = np.concatenate([k["refresh"], idx])
+        self._set_refs(idx, pos, th, fs, mb)
+
+    def _drop(self, mask):
+        """Remove the bonds where ``mask`` is True from the owned arrays."""
+        k = self._kin
+        keep = np.nonzero(~mask)[0]
+        remap = np.full(len(mask), -1)
+        remap[keep] = np.arange(len(keep))
+        k["bonds"] = [k["bonds"][j] for j in keep]
+        for name, v in list(k.items()):
+            if name not in ("bonds", "refresh"):
+                k[name] = v[keep]
+        r = remap[k["refresh"]]
+        k["refresh"] = r[r >= 0]
+
+    def _kinematic_step(self, dt):
+        """One pass without reading the bonds from YADE (2D): overlaps, shear displacements and
+        bending angles come from the particles' positions and angles (read in bulk and per body,
+        0.2 us a bond) and the reference states that this engine owns; YADE objects are touched
+        only for the bonds that break, melt or refreeze.  Every ``sync_every`` passes (and after a
+        flip or a restart) _sync reads YADE's bonds again: it catches what YADE changed (tensile
+        yields), refreezes loose pairs, and resets the references (the shadow forces agree with
+        YADE's to 1e-6 of the largest shear force, tests/test_creep_kinematic.py)."""
+        if self._kin is None or self._since_sync >= self.sync_every:
+            if self._kin is None and not hasattr(self, "_t_sync"):
+                self._t_sync = self.t_last - dt
+            self._sync()
+        k = self._kin
+        for j in k["refresh"].tolist():              # (re)set by YADE at the step after the change
+            ph = k["bonds"][j].phys
+            if ph is not None:
+                k["nadh"][j], k["sadh"][j], k["tanf"][j] = ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle
+        k["refresh"] = k["refresh"][:0]
+        n = self.n
+        pos = particle_positions(n)[:, [0, 2]]
+        th = self._angles()
+        ij = k["ij"]
+        dist, phi, _ = model.bond_frame_2d(ij, pos)
+        th1, th2 = th[ij[:, 0]], th[ij[:, 1]]
+        pen = k["r1"] + k["r2"] - dist
+        us = model.shear_displacement_2d(k["us_ref"], phi, k["phi_ref"], th1, k["th1_ref"], th2, k["th2_ref"],
+                                         k["r1"], k["r2"])
+        fs2 = (self.ks * us) ** 2
+        mb2 = (self.kr * model.bending_angle_2d(th1, th2, k["beta_ref"])) ** 2
+        unp = k["unp"]
+        broken = model.fracture_mask(pen, unp, fs2, k["nadh"], k["sadh"], k["tanf"], np.full(len(ij), np.nan),
+                                     self.kn, 1e-12 * self.a)
+        for j in np.nonzero(broken)[0]:
+            break_bond(k["bonds"][j])             # (a no-op where YADE erased it after a tensile yield)
+            self._forget(*ij[j])
+        self.fractured += int(broken.sum())
+        if broken.any():
+            self._drop(broken)
+            keep = ~broken
+            ij, pen, unp, fs2, mb2, th1, th2 = ij[keep], pen[keep], unp[keep], fs2[keep], mb2[keep], th1[keep], th2[keep]
+        lam_w = 0.0
+        if self.melt and len(ij):
+            fn2 = None if self.energy == "deviatoric" else (self.kn * (pen - unp)) ** 2
+            new, gone, hit, lam_w = self._melt(k["bonds"], ij, unp, pen, fn2, fs2, mb2, np.zeros(len(ij)), dt)
+            k["unp"] = np.asarray(new, dtype=float)
+            frozen = np.setdiff1d(hit, gone) if self.melt_mode == "relax" else hit[:0]
+            if len(frozen):       # shear force set to 0 now (its increments refer to the previous step),
+                #                   bending reference and strengths reset by YADE at the next step
+                self._set_refs(frozen, pos, th, np.zeros((len(frozen), 2)), None)
+                k["refresh"] = np.concatenate([k["refresh"], frozen])
+            if len(gone):
+                mask = np.zeros(len(ij), bool)
+                mask[gone] = True
+                self._drop(mask)
+        if self.lambda_dt > 0:
+            self.last_lam_w_dt = lam_w * dt
+            self.set_period(model.next_period(self.K, self.K_max, lam_w, self.O.dt, self.lambda_dt))
+        if self.flip_angle > 0 and len(k["ij"]):
+            before = self.flipped
+            self.flip(k["bonds"], k["ij"], k["unp"], k["r1"] + k["r2"] - model.bond_frame_2d(k["ij"], pos)[0],
+                      np.ones(len(k["ij"]), bool))
+            if self.flipped != before:
+                self._kin = None            # the topology changed: read it again at the next pass
+        self._since_sync += 1
 
     def check_quasi_static(self, lam_w):
         """Creep must be slow against the block's elastic response, or inertia and damping slow it:
@@ -322,11 +542,15 @@ class Creep:
         check = self.fracture == "pass"
         for k in np.nonzero(np.abs(new - unp) > 0)[0]:
             b = bonds[k]
+            if b.phys is None:     # kinematic pass: erased by YADE since the last sync
+                continue
             b.phys.unp = new[k]
             if check:       # every bond passed to relax is intact and has its entry from step()
                 self._unp[(b.id1, b.id2)] = float(new[k])
         for k in refreeze:
             b = bonds[k]
+            if b.phys is None:
+                continue
             b.phys.shearForce = (0.0, 0.0, 0.0)
             b.phys.initCohesion = True     # YADE sets its adhesions anew at the next step
             self._forget(*ij[k])
@@ -437,7 +661,9 @@ class Creep:
                 "relax_flip": self.flip_angle, "flipped": self.flipped,
                 "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
-                "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy, "elastic_time_s": self.t_elastic}
+                "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy, "elastic_time_s": self.t_elastic,
+                "creep_read": self.read, "creep_sync": self.sync_every, "syncs": self.syncs,
+                "sync_wall_s": self.sync_wall}
 
 
 def make_ductile(O, n):
@@ -464,7 +690,8 @@ def engine(sim):
                        mode=v["creep_mode"], seed=v["seed"], melt_mode=v["melt_mode"],
                        volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
                        fracture=fracture, flip=v.get("relax_flip", 0.0), lambda_dt=v.get("melt_lambda_dt", 0.0),
-                       energy=v.get("melt_energy", "full"))
+                       energy=v.get("melt_energy", "full"), read=v.get("creep_read", "yade"),
+                       sync=v.get("creep_sync", 10))
     runner = sim.py_engine(c)
     sim.runner.open_work = True     # rest lengths change: the guard's energy accounting is open
     scale = A / v["A_phys"]

@@ -51,8 +51,11 @@ CASES = [
     ("block 3D 20 m cube", "block", ["dim=3", "Lx=20", "Ly=20", "Lz=20"], 500),
     ("calving (water, dashpot off)", "calving", [], 2000),
     ("slope (creep)", "slope", [], 2000),
+    ("slope (creep, kinematic pass)", "slope", ["creep_read=kinematic"], 2000),
     ("spreading (creep, flips)", "spreading", [], 4000),
+    ("spreading (kinematic pass)", "spreading", ["creep_read=kinematic"], 4000),
     ("glen_creep 2D (creep)", "glen_creep", [], 4000),
+    ("glen_creep 2D (kinematic pass)", "glen_creep", ["creep_read=kinematic"], 4000),
 ]
 STOCK = ("ForceResetter", "InsertionSortCollider", "InteractionLoop", "NewtonIntegrator")
 
@@ -159,7 +162,8 @@ def main(argv):
     with open(os.path.join(out, "bench.csv"), "w") as f:
         f.write("case,repeat,particles,steps_bare,steps_project,bare_s,project_s,ratio,creep_us_per_bond_pass,shares\n")
         for r in rows:
-            f.write(",".join(str(x) for x in r[:9]) + "," + ";".join(r[9:]) + "\n")
+            f.write(",".join(f'"{x}"' if isinstance(x, str) and "," in x else str(x) for x in r[:9])
+                    + "," + ";".join(r[9:]) + "\n")
     print(f"| case | particles | project / bare (median, min-max of {repeat}) | bare µs/particle-step | "
           "stock engines' share | Python engines and runner | creep µs per bond and pass |")
     print("|---|---|---|---|---|---|---|")  # records: rows and snapshots; runner: Python stepping, checks
