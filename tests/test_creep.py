@@ -94,7 +94,7 @@ def test_refreezing_rate(scene_runner):
 
 def test_creep_restart_equals_uninterrupted(scene_runner):
     words = ["Lx=8", "Lz=8", "creep=1", "A=5e-18", "melt_period=5", "record_every=0.01", "porosity=0.05",
-             "melt_mode=break", "refreeze_rate=20"]
+             "melt_mode=break", "refreeze_rate=20", "creep_read=yade"]   # (kinematic: tests/test_creep_kinematic.py)
     full = scene_runner("block", *words, "t_end=0.3", sub="full")
     half = scene_runner("block", *words, "t_end=0.15", sub="split")
     rest = scene_runner("block", *words, "t_end=0.3", "restart=1", sub="split")

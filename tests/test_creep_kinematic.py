@@ -107,3 +107,18 @@ def test_kinematic_pass_creeps_as_the_read_pass(scene_runner):
 def test_kinematic_pass_refused_in_3d(scene_runner):
     r = scene_runner("glen_creep", "dim=3", "Lx=4", "Ly=4", "Lz=4", "t_end=0.1", "creep_read=kinematic")
     assert r.rc == 2 and "creep_read" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("words", [["melt_mode=break", "refreeze_rate=20", "creep_sync=7"], ["refreeze_rate=20"]])
+def test_kinematic_restart_equals_uninterrupted(scene_runner, words):
+    """Broken and refreezing bonds (melt_mode=break), and relaxing ones, under the kinematic pass:
+    a run restarted from its checkpoint writes the uninterrupted run's timeseries (the owned
+    arrays, their reference states and the refreezing clock are saved with the checkpoint)."""
+    words = ["Lx=8", "Lz=8", "creep=1", "A=5e-18", "melt_period=5", "record_every=0.01", "porosity=0.05",
+             "creep_read=kinematic", *words]
+    full = scene_runner("block", *words, "t_end=0.3", sub="full")
+    half = scene_runner("block", *words, "t_end=0.15", sub="split")
+    rest = scene_runner("block", *words, "t_end=0.3", "restart=1", sub="split")
+    assert full.rc == 0 and half.rc == 0 and rest.rc == 0, rest.stderr
+    assert full.summary["creep"]["syncs"] > 1 and full.summary["creep"]["melted"] > 0
+    assert rest.read("timeseries.csv") == full.read("timeseries.csv")

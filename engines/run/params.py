@@ -280,12 +280,14 @@ P("melt_lambda_dt", float, 0.0, "-", "theta: > 0: after each pass the period is 
   "choice, measured by the creep K study (make creep-k, adaptive rows)", lo=0, hi=0.5)
 P("refreeze_rate", float, 0.01, "1/s", "lambda_f: rate at which touching unbonded pairs refreeze", "choice "
   "(slow against a 10-20 s calving event; test_refreezing_rate checks the rate)", lo=0, hi=1e6)
-P("creep_read", str, "yade", "-", "how a creep pass gets its bonds' forces: yade = read every bond from YADE's "
-  "interactions (about 6-16 us a bond); kinematic (2D, creep_fracture=pass) = computed from the particles' positions "
-  "and angles and reference states that the engine owns, re-read from YADE every creep_sync passes",
-  "choice (docs/experiments/interaction_access_floor.py; tests/test_creep_kinematic.py)", choices=("yade", "kinematic"))
-P("creep_sync", int, 10, "passes", "creep_read=kinematic: passes between reads of YADE's bonds (tensile yields, "
-  "refreezing of loose pairs, the reference states)", "choice", lo=1, hi=100000)
+P("creep_read", str, "auto", "-", "how a creep pass gets its bonds' forces: yade = read every bond from YADE's "
+  "interactions (6-16 us a bond); kinematic (2D, creep_fracture=pass) = computed from the particles' positions "
+  "and angles and reference states that the engine owns, YADE read again every creep_sync passes; auto = "
+  "kinematic where it is implemented, else yade",
+  "measured: forces equal YADE's law to 2e-5 (tests/test_creep_kinematic.py), the slope sweep's classes unchanged "
+  "(docs/notebook.md)", choices=("auto", "yade", "kinematic"))
+P("creep_sync", int, 50, "passes", "creep_read=kinematic: passes between reads of YADE's bonds (tensile yields, "
+  "refreezing of loose pairs, the reference states)", "choice (a sync costs 20-30 us a bond; refreezing at the default 0.01/s sees intervals of about 0.25 s in the slope)", lo=1, hi=100000)
 P("melt_energy", str, "full", "-", "the bond energy U of a bond's melt rate lambda = 2 A E^2 U / V: full = all "
   "of its elastic energy (the paper, Sect. 2); deviatoric = its normal force less the share of the local mean "
   "strain (the mean stretch of its two particles' bonds, what a melt keeps), so that a pressure melts nothing "

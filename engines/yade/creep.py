@@ -45,10 +45,11 @@ tension, and are erased by YADE once their spheres have separated (``unpMax`` = 
 then lags by up to K steps, and a shear slip that unloads before the pass is not caught.
 ``creep_fracture=law`` keeps YADE's fragile bonds.
 
-Reading (``creep_read``).  ``yade`` (default): every pass reads each bond's overlap, rest overlap,
+Reading (``creep_read``).  ``yade``: every pass reads each bond's overlap, rest overlap,
 shear force and moments from O.interactions (6-16 us a bond).  ``kinematic`` (2D, pass mode):
 the engine owns the bond arrays and computes those forces from the particles' positions and
-angles (_kinematic_step), reading YADE again every ``creep_sync`` passes (_sync).
+angles (_kinematic_step), reading YADE again every ``creep_sync`` passes (_sync).  ``auto`` (default):
+kinematic where it is implemented (read_mode).
 
 Random numbers come from the engine's own seeded numpy generator, drawn once per bond per pass
 for melting and once per loose pair for refreezing, in O.interactions' order; its state is
@@ -82,7 +83,7 @@ class Creep:
 
     def __init__(self, O, n, a, dim, rest_ref, stiffness, E, V, A, K, refreeze_rate, c=1.0, melt=True, seed=1,
                  melt_mode="relax", volume="linear", break_stretch=0.0, fracture="pass", flip=0.0, lambda_dt=0.0,
-                 energy="full", t_elastic=0.0, read="yade", sync=10):
+                 energy="full", t_elastic=0.0, read="yade", sync=50):
         self.O = O
         self.n = n
         self.kn, self.ks, self.kr, self.ktw = stiffness
@@ -139,6 +140,7 @@ class Creep:
         self._states = [O.bodies[b].state for b in range(n)] if read == "kinematic" else None
         self.syncs = 0
         self.sync_wall = 0.0
+        self.writes = 0                 # bonds written to YADE by relax (rest overlaps, refreezes)
 
     @classmethod
     def from_sim(cls, sim, **options):
@@ -246,7 +248,7 @@ class Creep:
         self.passes += 1
         self.wall += time.perf_counter() - t0
 
-    def _melt(self, bonds, ij, unp, pen, fn2, fs2, mb2, mt2, dt):
+    def _melt(self, bonds, ij, unp, pen, fn2, fs2, mb2, mt2, dt, phys=None):
         """Melting over Dt = ``dt`` of the intact ``bonds`` (body ids ``ij``, rest overlaps ``unp`` and
         overlaps ``pen`` [m], squared forces [N^2] and moments [(N m)^2]; ``fn2`` None: the deviatoric
         normal force).  Breaks (melt_mode=break) or relaxes the melted ones.  Returns the rest overlaps
@@ -277,7 +279,7 @@ class Creep:
                 self._forget(*ij[k])
             gone = hit
         elif len(hit):
-            unp, gone = self.relax(bonds, hit, unp, pen, ij)
+            unp, gone = self.relax(bonds, hit, unp, pen, ij, phys)
         self.melted += len(hit)
         self.check_quasi_static(lam_w)
         return unp, gone, hit, lam_w
@@ -308,7 +310,8 @@ class Creep:
         owned = {}
         if self._kin is not None:
             owned = dict(zip(map(tuple, self._kin["ij"].tolist()), self._kin["unp"].tolist()))
-        bonds, ids, unp, fsv, mby, loose = [], [], [], [], [], []
+        bonds, phys, ids, unp, fsv, mby, loose, strength = [], [], [], [], [], [], [], []
+        strengths = self._strengths
         for i in O.interactions:
             if not i.isReal:
                 continue
@@ -321,24 +324,29 @@ class Creep:
                 continue
             u = ph.unp
             if u < owned.get((id1, id2), u) - 1e-12 * self.a:     # YADE lowered it: a tensile yield
-                break_bond(i)
+                break_bond(i)             # (loose from the next sync on, as in the read path)
                 self._forget(id1, id2)
                 self.fractured += 1
-                loose.append(i)
                 continue
             bonds.append(i)
+            phys.append(ph)
             ids.append((id1, id2))
             unp.append(u)
             f = ph.shearForce
             fsv.append((f[0], f[2]))
             mby.append(ph.moment_bending[1])
+            st = strengths.get((id1, id2))
+            if st is None:                # read once per bond life, as the read path does
+                st = strengths[(id1, id2)] = (ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle)
+            strength.append(st)
         ij = np.array(ids, dtype=np.int64).reshape(-1, 2)
         pos = particle_positions(n)[:, [0, 2]]
         th = self._angles()
         R = self.rest_ref / 2.0
-        k = {"bonds": bonds, "ij": ij, "unp": np.array(unp, dtype=float), "r1": np.full(len(ij), R),
-             "r2": np.full(len(ij), R), "refresh": np.arange(len(ij))}
-        k.update({name: np.zeros(len(ij)) for name in ("nadh", "sadh", "tanf")})
+        k = {"bonds": bonds, "phys": phys, "ij": ij, "unp": np.array(unp, dtype=float), "r1": np.full(len(ij), R),
+             "r2": np.full(len(ij), R), "refresh": np.arange(0)}
+        st = np.array(strength, dtype=float).reshape(-1, 3)
+        k["nadh"], k["sadh"], k["tanf"] = st[:, 0].copy(), st[:, 1].copy(), st[:, 2].copy()
         self._kin = k
         self._set_refs(np.arange(len(ij)), pos, th, np.array(fsv, dtype=float).reshape(-1, 2),
                        np.array(mby, dtype=float))
@@ -388,6 +396,7 @@ class Creep:
         k = self._kin
         m0 = len(k["ij"])
         k["bonds"] = k["bonds"] + list(bonds)
+        k["phys"] = k["phys"] + [b.phys for b in bonds]
         k["ij"] = np.vstack([k["ij"], ij])
         k["unp"] = np.concatenate([k["unp"], unp])
         for name in ("r1", "r2"):
@@ -405,8 +414,9 @@ class Creep:
         remap = np.full(len(mask), -1)
         remap[keep] = np.arange(len(keep))
         k["bonds"] = [k["bonds"][j] for j in keep]
+        k["phys"] = [k["phys"][j] for j in keep]
         for name, v in list(k.items()):
-            if name not in ("bonds", "refresh"):
+            if name not in ("bonds", "phys", "refresh"):
                 k[name] = v[keep]
         r = remap[k["refresh"]]
         k["refresh"] = r[r >= 0]
@@ -425,7 +435,7 @@ class Creep:
             self._sync()
         k = self._kin
         for j in k["refresh"].tolist():              # (re)set by YADE at the step after the change
-            ph = k["bonds"][j].phys
+            ph = k["phys"][j]
             if ph is not None:
                 k["nadh"][j], k["sadh"][j], k["tanf"][j] = ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle
         k["refresh"] = k["refresh"][:0]
@@ -444,9 +454,11 @@ class Creep:
         broken = model.fracture_mask(pen, unp, fs2, k["nadh"], k["sadh"], k["tanf"], np.full(len(ij), np.nan),
                                      self.kn, 1e-12 * self.a)
         for j in np.nonzero(broken)[0]:
-            break_bond(k["bonds"][j])             # (a no-op where YADE erased it after a tensile yield)
+            i = k["bonds"][j]
+            if i.isReal:                          # (else YADE erased it after a tensile yield, as the read
+                break_bond(i)                     # path sees it: gone, not counted)
+                self.fractured += 1
             self._forget(*ij[j])
-        self.fractured += int(broken.sum())
         if broken.any():
             self._drop(broken)
             keep = ~broken
@@ -454,7 +466,8 @@ class Creep:
         lam_w = 0.0
         if self.melt and len(ij):
             fn2 = None if self.energy == "deviatoric" else (self.kn * (pen - unp)) ** 2
-            new, gone, hit, lam_w = self._melt(k["bonds"], ij, unp, pen, fn2, fs2, mb2, np.zeros(len(ij)), dt)
+            new, gone, hit, lam_w = self._melt(k["bonds"], ij, unp, pen, fn2, fs2, mb2, np.zeros(len(ij)), dt,
+                                               k["phys"])
             k["unp"] = np.asarray(new, dtype=float)
             frozen = np.setdiff1d(hit, gone) if self.melt_mode == "relax" else hit[:0]
             if len(frozen):       # shear force set to 0 now (its increments refer to the previous step),
@@ -510,12 +523,13 @@ class Creep:
             self._tri_area0 = model.reference_areas(self._tri, self._tri_ref, self.area0) if self._tri_ref else None
         return self._tri, self._tri_area0
 
-    def relax(self, bonds, hit, unp, pen, ij=None):
+    def relax(self, bonds, hit, unp, pen, ij=None, phys=None):
         """Melt and refreeze the bonds ``bonds[hit]`` in relax mode: new rest overlaps from
         model.relax_rest_overlaps (and model.keep_area with ``relax_volume=area``), the neighbour
         exchange (model.exchange_mask) breaks the melted bonds that would rest too long, and the
         refrozen bonds lose their shear force and bending/twist references.  ``unp``, ``pen``:
-        the bonds' rest overlaps and overlaps [m]; ``ij`` their body ids (read from YADE if None).
+        the bonds' rest overlaps and overlaps [m]; ``ij`` their body ids (read from YADE if None);
+        ``phys`` their physics objects (read from the bonds if None).
         Returns the bonds' rest overlaps after the pass and the indices of the exchanged (broken) ones."""
         if ij is None:
             ij = np.array([(b.id1, b.id2) for b in bonds])
@@ -539,21 +553,28 @@ class Creep:
             new[hit[gone]] = unp[hit[gone]]
             refreeze, broken = hit[~gone], hit[gone]
             self.exchanged += int(gone.sum())
-        check = self.fracture == "pass"
-        for k in np.nonzero(np.abs(new - unp) > 0)[0]:
-            b = bonds[k]
-            if b.phys is None:     # kinematic pass: erased by YADE since the last sync
+        check = self.fracture == "pass" and self.read == "yade"
+        if phys is None:
+            phys = [b.phys for b in bonds]
+        changed = np.nonzero(np.abs(new - unp) > 0)[0]
+        for k, u in zip(changed.tolist(), new[changed].tolist()):
+            ph = phys[k]
+            if ph is None:         # kinematic pass: erased by YADE since the last sync
                 continue
-            b.phys.unp = new[k]
+            ph.unp = u
             if check:       # every bond passed to relax is intact and has its entry from step()
-                self._unp[(b.id1, b.id2)] = float(new[k])
-        for k in refreeze:
-            b = bonds[k]
-            if b.phys is None:
+                self._unp[(int(ij[k][0]), int(ij[k][1]))] = u
+        self.writes += len(changed) + len(refreeze)
+        zero = (0.0, 0.0, 0.0)
+        for k in refreeze.tolist():
+            ph = phys[k]
+            if ph is None:
                 continue
-            b.phys.shearForce = (0.0, 0.0, 0.0)
-            b.phys.initCohesion = True     # YADE sets its adhesions anew at the next step
-            self._forget(*ij[k])
+            ph.shearForce = zero
+            ph.initCohesion = True     # YADE sets its adhesions anew at the next step
+        if self._strengths:
+            for k in refreeze.tolist():
+                self._forget(*ij[k])
         return new, broken
 
     def flip(self, bonds, ij=None, unp=None, pen=None, alive=None):
@@ -628,7 +649,10 @@ class Creep:
                 "refrozen": self.refrozen, "passes": self.passes, "loose": self.loose,
                 "last_max_lam_dt": self.last_max_lam_dt, "max_lam_dt": self.max_lam_dt, "K": self.K,
                 "period_changes": self.period_changes, "lam_w_avg": self.lam_w_avg,
-                "creep_ratio": self.creep_ratio, "quasi_warned": self.quasi_warned}
+                "creep_ratio": self.creep_ratio, "quasi_warned": self.quasi_warned,
+                **({"t_sync": self._t_sync} if hasattr(self, "_t_sync") else {}),
+                **({"since_sync": self._since_sync, "kin": {name: self._kin[name].tolist() for name in KIN_ARRAYS}}
+                   if self._kin is not None else {})}
 
     def set_state(self, s):
         self.rng.bit_generator.state = s["rng"]
@@ -642,6 +666,14 @@ class Creep:
         self.lam_w_avg = s.get("lam_w_avg", 0.0)
         self.creep_ratio = s.get("creep_ratio", CREEP_RATIO_CAP)
         self.quasi_warned = s.get("quasi_warned", False)
+        if "t_sync" in s:               # kinematic: refreezing resumes over the time since the last sync
+            self._t_sync = s["t_sync"]
+        if "kin" in s:                  # kinematic: the owned arrays, their YADE objects found again
+            k = {name: np.array(v, dtype=np.int64 if name in ("ij", "refresh") else float) for name, v in s["kin"].items()}
+            k["ij"] = k["ij"].reshape(-1, 2)
+            k["bonds"] = [self.O.interactions[int(a), int(b)] for a, b in k["ij"].tolist()]
+            k["phys"] = [i.phys for i in k["bonds"]]
+            self._kin, self._since_sync = k, s["since_sync"]
         self._tri_ref = {(int(p), int(q), int(r)): float(v) for p, q, r, v in s.get("tri_ref", [])}
         self._tri_key = None
         self._unp = {(int(a), int(b)): float(u) for a, b, u in s.get("unp", [])}
@@ -663,7 +695,10 @@ class Creep:
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
                 "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy, "elastic_time_s": self.t_elastic,
                 "creep_read": self.read, "creep_sync": self.sync_every, "syncs": self.syncs,
-                "sync_wall_s": self.sync_wall}
+                "sync_wall_s": self.sync_wall, "relax_writes": self.writes}
+
+
+KIN_ARRAYS = ("ij", "unp", "r1", "r2", "nadh", "sadh", "tanf", "us_ref", "phi_ref", "th1_ref", "th2_ref", "beta_ref", "refresh")   # the kinematic pass's owned arrays, saved with checkpoints
 
 
 def make_ductile(O, n):
@@ -678,6 +713,16 @@ def make_ductile(O, n):
             i.phys.unpMax = 0.0
 
 
+def read_mode(vals):
+    """The creep pass's reading (``creep_read``) with ``auto`` resolved: kinematic in 2D with
+    creep_fracture=pass, where it is implemented; yade otherwise."""
+    read = vals.get("creep_read", "auto")
+    if read == "auto":
+        ok = vals["dim"] == 2 and vals.get("creep_fracture", "pass") == "pass"
+        read = "kinematic" if ok else "yade"
+    return read
+
+
 def engine(sim):
     """The creep engine of the scene's creep parameters: a PyRunner every ``melt_period`` steps,
     placed after the integrator (the options were checked by engines/run/checks.py before the
@@ -690,8 +735,8 @@ def engine(sim):
                        mode=v["creep_mode"], seed=v["seed"], melt_mode=v["melt_mode"],
                        volume=v.get("relax_volume", "linear"), break_stretch=v.get("relax_break_stretch", 0.0),
                        fracture=fracture, flip=v.get("relax_flip", 0.0), lambda_dt=v.get("melt_lambda_dt", 0.0),
-                       energy=v.get("melt_energy", "full"), read=v.get("creep_read", "yade"),
-                       sync=v.get("creep_sync", 10))
+                       energy=v.get("melt_energy", "full"), read=read_mode(v),
+                       sync=v.get("creep_sync", 50))
     runner = sim.py_engine(c)
     sim.runner.open_work = True     # rest lengths change: the guard's energy accounting is open
     scale = A / v["A_phys"]
