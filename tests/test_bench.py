@@ -11,7 +11,7 @@ def test_engine_shares_are_within_the_wall_time(tmp_path):
                         f"out={tmp_path}"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     rows = list(csv.reader(open(tmp_path / "bench.csv")))[1:]
-    assert [r[0] for r in rows] == ["glen_creep 2D (creep)", "glen_creep 2D (kinematic pass)"]   # (quoted labels)
+    assert [r[0] for r in rows] == ["glen_creep 2D (creep)", "glen_creep 2D (read pass)"]   # (quoted labels)
     ratio = float(rows[0][7])
     assert float(rows[0][8]) > 0                       # creep cost per bond and pass [us]
     shares = dict(kv.split("=") for kv in rows[0][9].split(";"))

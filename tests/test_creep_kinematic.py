@@ -38,7 +38,8 @@ def _yade_fields(O, ij):
     return np.array(pen), np.array(fs2), np.array(mb2)
 
 
-def test_shadow_forces_equal_yades_law(tmp_path):
+@pytest.mark.parametrize("SYNC", [10 ** 6, 37])
+def test_shadow_forces_equal_yades_law(tmp_path, SYNC):
     """A 10 m block under gravity on a rigid floor, shaken (random velocities and spins) and
     turned as a whole by 0.5 rad/s; creep melts bonds (their references reset) and the engine
     reads YADE only once, at its first pass.  After 4000 steps its overlaps, shear forces and
@@ -50,7 +51,7 @@ def test_shadow_forces_equal_yades_law(tmp_path):
     mp, pk = setup.micro, setup.packing
     n = pk.n
     c = Creep(O, n, pk.a, 2, 2 * mp.radius, (mp.kn, mp.ks, mp.kr, mp.ktw), 1e9, pk.cell_volume,
-              A=2e-17, K=25, refreeze_rate=0.0, read="kinematic", sync=10 ** 6)
+              A=2e-17, K=25, refreeze_rate=0.0, read="kinematic", sync=SYNC)
     O.engines = O.engines + [PyRunner(command="creep.step()", iterPeriod=25, label="creep")]
     import builtins
     builtins.creep = c
@@ -62,7 +63,7 @@ def test_shadow_forces_equal_yades_law(tmp_path):
         b.state.vel = Vector3(rng.normal() * 0.002 + 0.5 * (p[2] - centre[2]), 0, rng.normal() * 0.002 - 0.5 * (p[0] - centre[0]))
         b.state.angVel = Vector3(0, 0.5 + rng.normal() * 0.01, 0)
     O.run(4000, True)
-    assert c.syncs == 1 and c.melted > 20, (c.syncs, c.melted)
+    assert c.syncs == (1 if SYNC > 1000 else 5) and c.melted > 20, (c.syncs, c.melted)
     k = c._kin
     ij = k["ij"]
     import engines.model.creep as model

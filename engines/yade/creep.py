@@ -141,6 +141,7 @@ class Creep:
         self.syncs = 0
         self.sync_wall = 0.0
         self.writes = 0                 # bonds written to YADE by relax (rest overlaps, refreezes)
+        self.erased = 0                 # kinematic: bonds found erased by YADE between syncs
 
     @classmethod
     def from_sim(cls, sim, **options):
@@ -310,7 +311,7 @@ class Creep:
         owned = {}
         if self._kin is not None:
             owned = dict(zip(map(tuple, self._kin["ij"].tolist()), self._kin["unp"].tolist()))
-        bonds, phys, ids, unp, fsv, mby, loose, strength = [], [], [], [], [], [], [], []
+        bonds, phys, ids, unp, fsv, mby, loose, strength, made = [], [], [], [], [], [], [], [], []
         strengths = self._strengths
         for i in O.interactions:
             if not i.isReal:
@@ -330,6 +331,7 @@ class Creep:
                 continue
             bonds.append(i)
             phys.append(ph)
+            made.append(i.iterMadeReal)
             ids.append((id1, id2))
             unp.append(u)
             f = ph.shearForce
@@ -343,7 +345,8 @@ class Creep:
         pos = particle_positions(n)[:, [0, 2]]
         th = self._angles()
         R = self.rest_ref / 2.0
-        k = {"bonds": bonds, "phys": phys, "ij": ij, "unp": np.array(unp, dtype=float), "r1": np.full(len(ij), R),
+        k = {"bonds": bonds, "phys": phys, "made": np.array(made, dtype=np.int64), "ij": ij,
+             "unp": np.array(unp, dtype=float), "r1": np.full(len(ij), R),
              "r2": np.full(len(ij), R), "refresh": np.arange(0)}
         st = np.array(strength, dtype=float).reshape(-1, 3)
         k["nadh"], k["sadh"], k["tanf"] = st[:, 0].copy(), st[:, 1].copy(), st[:, 2].copy()
@@ -398,6 +401,7 @@ class Creep:
         k["bonds"] = k["bonds"] + list(bonds)
         k["phys"] = k["phys"] + [b.phys for b in bonds]
         k["ij"] = np.vstack([k["ij"], ij])
+        k["made"] = np.concatenate([k["made"], [b.iterMadeReal for b in bonds]]).astype(np.int64)
         k["unp"] = np.concatenate([k["unp"], unp])
         for name in ("r1", "r2"):
             k[name] = np.concatenate([k[name], np.full(len(ij), self.rest_ref / 2.0)])
@@ -439,6 +443,15 @@ class Creep:
             if ph is not None:
                 k["nadh"][j], k["sadh"][j], k["tanf"][j] = ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle
         k["refresh"] = k["refresh"][:0]
+        # a bond that YADE erased (a tensile yield past unpMax) is no longer real, or real again as a
+        # fresh contact made at another step: it leaves the arrays, as it leaves the read path's scan
+        made = np.fromiter((i.iterMadeReal for i in k["bonds"]), np.int64, len(k["bonds"]))
+        gone = made != k["made"]
+        if gone.any():
+            for j in np.nonzero(gone)[0]:
+                self._forget(*k["ij"][j])
+            self._drop(gone)
+            self.erased += int(gone.sum())
         n = self.n
         pos = particle_positions(n)[:, [0, 2]]
         th = self._angles()
@@ -565,7 +578,8 @@ class Creep:
             if check:       # every bond passed to relax is intact and has its entry from step()
                 self._unp[(int(ij[k][0]), int(ij[k][1]))] = u
         self.writes += len(changed) + len(refreeze)
-        zero = (0.0, 0.0, 0.0)
+        from yade import Vector3
+        zero = Vector3(0.0, 0.0, 0.0)   # (a Vector3 is written 5x faster than a tuple, docs/experiments/interaction_access_floor.py)
         for k in refreeze.tolist():
             ph = phys[k]
             if ph is None:
@@ -669,7 +683,8 @@ class Creep:
         if "t_sync" in s:               # kinematic: refreezing resumes over the time since the last sync
             self._t_sync = s["t_sync"]
         if "kin" in s:                  # kinematic: the owned arrays, their YADE objects found again
-            k = {name: np.array(v, dtype=np.int64 if name in ("ij", "refresh") else float) for name, v in s["kin"].items()}
+            k = {name: np.array(v, dtype=np.int64 if name in ("ij", "refresh", "made") else float)
+                 for name, v in s["kin"].items()}
             k["ij"] = k["ij"].reshape(-1, 2)
             k["bonds"] = [self.O.interactions[int(a), int(b)] for a, b in k["ij"].tolist()]
             k["phys"] = [i.phys for i in k["bonds"]]
@@ -695,10 +710,10 @@ class Creep:
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
                 "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy, "elastic_time_s": self.t_elastic,
                 "creep_read": self.read, "creep_sync": self.sync_every, "syncs": self.syncs,
-                "sync_wall_s": self.sync_wall, "relax_writes": self.writes}
+                "sync_wall_s": self.sync_wall, "relax_writes": self.writes, "erased_by_yade": self.erased}
 
 
-KIN_ARRAYS = ("ij", "unp", "r1", "r2", "nadh", "sadh", "tanf", "us_ref", "phi_ref", "th1_ref", "th2_ref", "beta_ref", "refresh")   # the kinematic pass's owned arrays, saved with checkpoints
+KIN_ARRAYS = ("ij", "made", "unp", "r1", "r2", "nadh", "sadh", "tanf", "us_ref", "phi_ref", "th1_ref", "th2_ref", "beta_ref", "refresh")   # the kinematic pass's owned arrays, saved with checkpoints
 
 
 def make_ductile(O, n):

@@ -51,11 +51,11 @@ CASES = [
     ("block 3D 20 m cube", "block", ["dim=3", "Lx=20", "Ly=20", "Lz=20"], 500),
     ("calving (water, dashpot off)", "calving", [], 2000),
     ("slope (creep)", "slope", [], 2000),
-    ("slope (creep, kinematic pass)", "slope", ["creep_read=kinematic"], 2000),
+    ("slope (creep, read pass)", "slope", ["creep_read=yade"], 2000),
     ("spreading (creep, flips)", "spreading", [], 4000),
-    ("spreading (kinematic pass)", "spreading", ["creep_read=kinematic"], 4000),
+    ("spreading (read pass)", "spreading", ["creep_read=yade"], 4000),
     ("glen_creep 2D (creep)", "glen_creep", [], 4000),
-    ("glen_creep 2D (kinematic pass)", "glen_creep", ["creep_read=kinematic"], 4000),
+    ("glen_creep 2D (read pass)", "glen_creep", ["creep_read=yade"], 4000),
 ]
 STOCK = ("ForceResetter", "InsertionSortCollider", "InteractionLoop", "NewtonIntegrator")
 
