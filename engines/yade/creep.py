@@ -433,7 +433,8 @@ class Creep:
         flip or a restart) _sync reads YADE's bonds again: it catches what YADE changed (tensile
         yields), refreezes loose pairs, and resets the references (the shadow forces agree with
         YADE's to 1e-6 of the largest shear force, tests/test_creep_kinematic.py)."""
-        if self._kin is None or self._since_sync >= self.sync_every:
+        late = self.refreeze_rate * (self.O.time - getattr(self, "_t_sync", self.O.time)) > REFREEZE_DT_MAX
+        if self._kin is None or self._since_sync >= self.sync_every or late:
             if self._kin is None and not hasattr(self, "_t_sync"):
                 self._t_sync = self.t_last - dt
             self._sync()
@@ -713,6 +714,8 @@ class Creep:
                 "sync_wall_s": self.sync_wall, "relax_writes": self.writes, "erased_by_yade": self.erased}
 
 
+REFREEZE_DT_MAX = 0.02   # kinematic: a sync (and its refreezing) at least when lambda_f times the time since the
+#                          last one reaches this, so the loose pairs' refreezing is not delayed (tests/test_creep.py)
 KIN_ARRAYS = ("ij", "made", "unp", "r1", "r2", "nadh", "sadh", "tanf", "us_ref", "phi_ref", "th1_ref", "th2_ref", "beta_ref", "refresh")   # the kinematic pass's owned arrays, saved with checkpoints
 
 
