@@ -178,26 +178,14 @@ class Creep:
         pen, unp, fn2, fs2, mb2, mt2 = [], [], [], [], [], []
         nadh, sadh, tanf, prev = [], [], [], []
         old = self._unp
-        strengths = self._strengths
-        for i in O.interactions:
-            if not i.isReal:
-                continue
-            id1, id2 = i.id1, i.id2
-            if id1 >= n or id2 >= n:
-                continue
-            ph = i.phys
-            if ph.cohesionBroken:
-                loose.append(i)
-                continue
+        for i, id1, id2, ph in self._scan(loose):
             intact.append(i)
             ids.append((id1, id2))
             pen.append(i.geom.penetrationDepth)
             unp.append(ph.unp)
             fs2.append(ph.shearForce.squaredNorm())
             if check:
-                st = strengths.get((id1, id2))
-                if st is None:            # read once per bond life (0.6 us a field): see _forget
-                    st = strengths[(id1, id2)] = (ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle)
+                st = self._strength(id1, id2, ph)
                 nadh.append(st[0])
                 sadh.append(st[1])
                 tanf.append(st[2])
@@ -312,17 +300,7 @@ class Creep:
         if self._kin is not None:
             owned = dict(zip(map(tuple, self._kin["ij"].tolist()), self._kin["unp"].tolist()))
         bonds, phys, ids, unp, fsv, mby, loose, strength, made = [], [], [], [], [], [], [], [], []
-        strengths = self._strengths
-        for i in O.interactions:
-            if not i.isReal:
-                continue
-            id1, id2 = i.id1, i.id2
-            if id1 >= n or id2 >= n:
-                continue
-            ph = i.phys
-            if ph.cohesionBroken:
-                loose.append(i)
-                continue
+        for i, id1, id2, ph in self._scan(loose):
             u = ph.unp
             if u < owned.get((id1, id2), u) - 1e-12 * self.a:     # YADE lowered it: a tensile yield
                 break_bond(i)             # (loose from the next sync on, as in the read path)
@@ -337,10 +315,7 @@ class Creep:
             f = ph.shearForce
             fsv.append((f[0], f[2]))
             mby.append(ph.moment_bending[1])
-            st = strengths.get((id1, id2))
-            if st is None:                # read once per bond life, as the read path does
-                st = strengths[(id1, id2)] = (ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle)
-            strength.append(st)
+            strength.append(self._strength(id1, id2, ph))
         ij = np.array(ids, dtype=np.int64).reshape(-1, 2)
         pos = particle_positions(n)[:, [0, 2]]
         th = self._angles()
@@ -649,6 +624,30 @@ class Creep:
             self._forget(*ab)
             self._unp.pop(ab, None)
             self.flipped += 1
+
+    def _scan(self, loose):
+        """The ice's intact bonds in O.interactions' order, as (interaction, id1, id2, phys); the
+        touching unbonded ice pairs are appended to ``loose``."""
+        n = self.n
+        for i in self.O.interactions:
+            if not i.isReal:
+                continue
+            id1, id2 = i.id1, i.id2
+            if id1 >= n or id2 >= n:
+                continue
+            ph = i.phys
+            if ph.cohesionBroken:
+                loose.append(i)
+                continue
+            yield i, id1, id2, ph
+
+    def _strength(self, id1, id2, ph):
+        """(normalAdhesion, shearAdhesion, tan friction) of the intact bond id1-id2, read once per bond
+        life (0.6 us a field) and cached until _forget."""
+        st = self._strengths.get((id1, id2))
+        if st is None:
+            st = self._strengths[(id1, id2)] = (ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle)
+        return st
 
     def _forget(self, a, b):
         """Drop the cached strengths of the bond between bodies a and b (either order)."""
