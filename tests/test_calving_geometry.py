@@ -94,6 +94,21 @@ def test_bad_geometry_names_the_parameter(word, name):
     assert e.value.name == name
 
 
+@pytest.mark.parametrize("words", [["contact_stiffness=0"], ["contact_stiffness=1.5"],
+                                   ["contact_stiffness=0.05"],               # too soft for the mud floor's 1e8 N/m
+                                   ["contact_stiffness=0.2", "floor_kn=5e8"]])
+def test_bad_contact_stiffness_exits_2(words, tmp_path):
+    """Out of range, or too soft for the floor's springs (YADE's series rule could not reach floor_kn):
+    one line naming contact_stiffness, exit 2, nothing written."""
+    out = tmp_path / "never"
+    r = subprocess.run([PY, "yade_scripts/calving.py", *words, f"out={out}"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=120)
+    err = r.stderr.strip().splitlines()
+    assert r.returncode == 2
+    assert len(err) == 1 and "'contact_stiffness'" in err[0], err
+    assert not out.exists()
+
+
 def test_bad_notch_exits_2():
     r = subprocess.run([PY, "yade_scripts/calving.py", "notch_depth=30", "out=/nonexistent/never"], cwd=ROOT,
                        capture_output=True, text=True, timeout=120)
@@ -105,13 +120,16 @@ def test_bad_notch_exits_2():
 @pytest.mark.slow
 def test_bed_drop_floor_in_yade(tmp_path):
     """A short run with bed_drop_x = 6 m: the floor is two boxes, the upper one's top at the block's
-    bottom face (z = 0) ending 6 m behind the front face, the lower one 10 m lower; the notch run
-    bonds exactly the particles left."""
-    r = run_scene("calving", tmp_path / "drop", "bed_drop_x=6", "t_end=0.02", "snapshots=[0]")
+    bottom face (z = 0) ending 6 m behind the front face, the lower one 10 m lower (with contacts at a
+    tenth of the bonds' stiffness: the ice material's modulus after bonding); the notch run bonds exactly
+    the particles left."""
+    r = run_scene("calving", tmp_path / "drop", "bed_drop_x=6", "t_end=0.02", "snapshots=[0]",
+                  "contact_stiffness=0.1")
     assert r.rc == 0, r.stderr[-2000:]
     info = json.load(open(tmp_path / "drop" / "manifest.json"))["info"]
     assert info["bed_drop"]["x_step_m"] == pytest.approx(30.25 - 6.0)
     assert info["bed_drop"]["depth_m"] == 10.0
+    assert info["contact_young_Pa"] == pytest.approx(0.1 * info["micro"]["young"], rel=1e-12)
     r = run_scene("calving", tmp_path / "notch", "notch_depth=6", "t_end=0.02", "snapshots=[0]", "porosity=0")
     assert r.rc == 0, r.stderr[-2000:]
     info = json.load(open(tmp_path / "notch" / "manifest.json"))["info"]
@@ -129,3 +147,6 @@ def test_changes_page_bins_and_names():
     assert sum(b[2] for b in bins) == counts.size and bins[-1][1] >= counts.max()
     assert cc.change_text({"notch_depth": 3.0, "notch_height": 4.0, "bed_drop_x": 0.0}) == "notch 3 x 4 m"
     assert cc.change_text({}) == "none (paper)"
+    assert cc.change_text({"bed_drop_x": 6.0, "bed_drop_depth": 10.0, "contact_stiffness": 0.1}) == \
+        "bed drop 6 m, 10 m deeper, contacts × 0.1"
+    assert cc.change_text({"contact_stiffness": 1.0}) == "none (paper)"

@@ -64,6 +64,9 @@ def test_3d_calibration_file_is_current():
 # contact's few steps); bonds break within one step (1e-4 eps_c) of the stretch eps_c a.
 COLLISIONS = [(3e4, 1.0), (1e5, 1.0), (3e5, 1.0), (1e5, 2.5)]
 PULLS = [(1.0, 3e-4), (2.5, 1e-4)]
+SOFT = (0.1, 0.3)       # contact_stiffness (engines/yade/contacts.py) of the soft-contact cases
+FLOOR = {"floor_kn": 1e8, "floor_ks": 1e7}    # calving's mud floor (floor_kn, floor_ks defaults)
+BARS = [(n, r) for n in (10, 1) for r in (1.0, SOFT[0])]   # (short bar's particles, contact_stiffness)
 SCENE_DT = 0.24         # the scenes' dt / sqrt(m/kn) (calving, a = 1 m: dt 2.49e-4 s, sqrt(m/kn) 1.02e-3 s)
 
 
@@ -74,13 +77,22 @@ def pair():
     from conftest import PY, ROOT
     cases = ([{"mode": "collide", "C": c, "a": a} for c, a in COLLISIONS]
              + [{"mode": "collide", "C": 1e5, "a": 1.0, "dt_frac": SCENE_DT}]
-             + [{"mode": "pull", "a": a, "eps_c": e} for a, e in PULLS])
+             + [{"mode": "pull", "a": a, "eps_c": e} for a, e in PULLS]
+             + [{"mode": "collide", "C": 0.0, "a": 1.0, "contact_stiffness": r} for r in SOFT]
+             + [{"mode": "pull", "a": 1.0, "eps_c": 3e-4, "contact_stiffness": SOFT[0]}]
+             + [{"mode": "drop", "a": 1.0, "contact_stiffness": r, **FLOOR} for r in (1.0,) + SOFT]
+             + [{"mode": "bars", "n_short": n, "n_long": 40, "contact_stiffness": r, "traversals": 2}
+                for n, r in BARS])
     p = subprocess.run([PY, os.path.join(ROOT, "tests", "collision_pair.py"), json.dumps(cases)],
                        capture_output=True, text=True, timeout=300, cwd=ROOT,
                        env=dict(os.environ, OMP_NUM_THREADS="1"))
     assert p.returncode == 0, p.stderr[-3000:]
     res = json.loads(p.stdout.strip().splitlines()[-1])
-    return {"collide": res[:len(COLLISIONS)], "scene_dt": res[len(COLLISIONS)], "pull": res[len(COLLISIONS) + 1:]}
+    k = len(COLLISIONS) + 1 + len(PULLS)
+    ns = len(SOFT)
+    return {"collide": res[:len(COLLISIONS)], "scene_dt": res[len(COLLISIONS)], "pull": res[len(COLLISIONS) + 1:k],
+            "soft": res[k:k + ns], "soft_pull": res[k + ns], "drop": res[k + ns + 1:k + 2 * ns + 2],
+            "bars": dict(zip(BARS, res[k + 2 * ns + 2:]))}
 
 
 def spring_dashpot_restitution(c, k, m_eff):
@@ -127,6 +139,52 @@ def test_bonded_pair_breaks_at_eps_c(pair):
         assert r["stretch_first_broken"] - r["stretch_at_break"] < 1.5e-4 * eps_c * a
         assert r["kn_measured"] == pytest.approx(r["kn_map"], rel=1e-9)
         assert r["force_at_break"] == pytest.approx(r["kn_measured"] * eps_c * a, rel=2e-4)
+
+
+def test_soft_contacts_ring_at_their_own_stiffness(pair):
+    """With contact_stiffness r, two unbonded particles meeting head-on stay in contact for half
+    the period of a spring r kn between them (pi sqrt(m/2 / (r kn)), the harmonic oscillator with
+    the reduced mass) and rebound elastically (no damping); at r = 1 that is the bonds' kn."""
+    for r, c in zip(SOFT, pair["soft"]):
+        assert c["touched"] and not c["bonded"]
+        t_half = math.pi * math.sqrt(c["mass"] / 2 / (r * c["kn_map"]))
+        # the contact is counted in whole steps: within two steps of the half period
+        assert abs(c["contact_time"] - t_half) < 2 * c["dt"], (r, c["contact_time"], t_half)
+        assert c["restitution"] == pytest.approx(1.0, abs=1e-3)
+    # against each other: the contact lasts 1/sqrt(r) as long (the steps are the same)
+    t1, t3 = (c["contact_time"] for c in pair["soft"])
+    assert t1 / t3 == pytest.approx(math.sqrt(SOFT[1] / SOFT[0]), rel=0.01)
+
+
+def test_soft_contacts_leave_bonds_and_floor_alone(pair):
+    """Softening the contacts after bonding keeps the bond's force-stretch slope and strength, and
+    a new ice-floor contact keeps the soft floor's springs (floor_kn, floor_ks)."""
+    p = pair["soft_pull"]
+    assert p["broke"] and p["kn_measured"] == pytest.approx(p["kn_map"], rel=1e-9)
+    assert p["force_at_break"] == pytest.approx(p["kn_map"] * 3e-4 * 1.0, rel=2e-4)
+    for d in pair["drop"]:
+        assert d["kn_yade"] == pytest.approx(FLOOR["floor_kn"], rel=1e-9)
+        assert d["ks_yade"] == pytest.approx(FLOOR["floor_ks"], rel=1e-9)
+
+
+def test_soft_contacts_do_not_soften_a_long_pieces_impact(pair):
+    """A bonded bar hitting a longer one at rest at v puts a compressive pulse of strain v / (2 c1)
+    into it (two equal impedances, 1D wave theory; c1 = 2R sqrt(kn/m) the chain's sound speed),
+    which the far free end reflects as tension of the same size.  A contact softer than the bonds
+    only smooths the pulse's front: for a 10-particle bar at r = 0.1 the long bar's peak tension
+    is the wave value (the stiff contact's discrete front overshoots it, by 1.5 measured); only a
+    single particle's impact is softened.  So bonds break on impact above v = 2 c1 eps_c (0.2 m/s
+    at eps_c = 1e-4) for any r, as soon as the piece is several particles long."""
+    b = pair["bars"]
+    for key, c in b.items():
+        assert c["bonds_in_long"] == c["n_long"] - 1 and not c["bonded_across"], key
+    wave = {key: c["v"] / (2 * c["c1"]) for key, c in b.items()}
+    soft10, stiff10 = b[(10, SOFT[0])], b[(10, 1.0)]
+    assert soft10["peak_tension"] == pytest.approx(wave[(10, SOFT[0])], rel=0.02)
+    assert 1.0 < stiff10["peak_tension"] / wave[(10, 1.0)] < 1.7
+    # one particle: the soft contact lowers the peak well below the wave value, the stiff one does not
+    assert b[(1, SOFT[0])]["peak_tension"] < 0.7 * wave[(1, SOFT[0])]
+    assert b[(1, 1.0)]["peak_tension"] == pytest.approx(wave[(1, 1.0)], rel=0.1)
 
 
 def test_no_contact_damping_means_no_local_damping():

@@ -31,11 +31,11 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines.run import params, scene  # noqa: E402
 from engines.run.params import ParamError  # noqa: E402
-from engines.yade import bed_drop, dashpot, fracture_start, water  # noqa: E402
+from engines.yade import bed_drop, contacts, dashpot, fracture_start, water  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.WATER
                       + ["early_time", "fracture_start", "notch_depth", "notch_height", "bed_drop_x",
-                         "bed_drop_depth"],
+                         "bed_drop_depth", "contact_stiffness"],
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
                       damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
                       prestress="cryostatic", water_level=20.0,
@@ -53,8 +53,10 @@ def check(vals):
 
 
 def build(sim):
-    """The stepped floor (bed_drop_x > 0), after the block is built and bonded."""
+    """After the block is built and bonded: the stepped floor (bed_drop_x > 0), softer contacts
+    (contact_stiffness < 1)."""
     bed_drop.install(sim)
+    contacts.install(sim)
 
 
 def engines(sim):

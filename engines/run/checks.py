@@ -80,6 +80,14 @@ def check_floor(vals, micro):
             raise ParamError("floor_kn", f"must be below twice the bond stiffness ({2 * micro.kn:.3g} N/m)")
         if vals["floor_ks"] >= 2 * micro.ks:
             raise ParamError("floor_ks", f"must be below twice the bond shear stiffness ({2 * micro.ks:.3g} N/m)")
+        # softer contacts (engines/yade/contacts.py): a new ice-floor contact needs a floor material
+        # that YADE's series rule can still bring to floor_kn, floor_ks
+        r = vals.get("contact_stiffness", 1.0)
+        for name, k in (("floor_kn", micro.kn), ("floor_ks", micro.ks)):
+            if r < 1 and vals[name] >= 2 * r * k:
+                need = vals[name] / (2 * k)
+                raise ParamError("contact_stiffness", f"{r:g} is too soft for the floor's {name} = {vals[name]:g} N/m "
+                                 f"(twice the contact stiffness must exceed it: contact_stiffness > {need:.3g})")
 
 
 def check_bed(vals, L):

@@ -341,6 +341,10 @@ P("bed_drop_x", float, 0.0, "m", "calving: the floor under the block ends this f
   lo=0, hi=1e4)
 P("bed_drop_depth", float, 10.0, "m", "calving: how much lower the floor lies in front of the bed drop",
   "choice (issue 16)", lo=0, lo_open=True, hi=1e4)
+P("contact_stiffness", float, 1.0, "-", "calving: stiffness of the contacts made after bonding (between particles "
+  "not bonded to each other, and after a broken bond has opened) as a fraction of the bond stiffness; the floor's "
+  "springs stay floor_kn, floor_ks (engines/yade/contacts.py; 1 = contacts as stiff as the bonds)",
+  "choice (issue 16: HiDEM's Hertzian contacts are softer than its bonds at small overlaps)", lo=0, lo_open=True, hi=1)
 P("out_years", list, [0.0, 3.0, 5.0, 7.0], "yr", "spreading: physical times of the outline snapshots",
   "paper Fig. 4", lo=0, hi=1e6)
 # --- slope and surge (issue 5) ---------------------------------------------------
