@@ -13,9 +13,10 @@ intact ice does.
 Why: a bond stands for the ice between two particle centres, but two pieces that meet touch at
 asperities, a Hertzian contact whose stiffness grows from zero with the overlap (HiDEM's contacts
 push with a 1e9 delta^1.5: 3 % of its bond stiffness at 1 mm).  What a softer contact can and
-cannot change is measured in tests/test_stiffness.py (a bonded bar hitting another): it softens
-the impact of a single particle, but a piece several particles long still puts the 1D wave's
-strain v / (2 c) into what it hits, so bonds break above v = 2 c eps_c whatever the ratio.
+cannot change is measured in tests/test_stiffness.py (a bonded bar hitting another) and
+tests/test_impact.py (2D blocks): it softens the impact of a single particle, but a piece several
+particles long still puts the wave's strain v / (2 c) into what it hits, so bonds break near
+v = 2 c eps_c whatever the ratio.
 
 The floor's material is recomputed for the softer ice so that a new ice-floor contact keeps the
 floor's springs (``floor_kn``, ``floor_ks`` for the soft floor; the rigid floor keeps its modulus).
