@@ -16,7 +16,8 @@ Reads (a missing study is reported as "not run", never guessed):
 * ``RUNS/slope/*/summary.json`` and ``manifest.json`` (and ``RUNS/slope/sweep.json`` for the
   surge-debris exponent of Fig. 3B): classes, critical anchored-fraction bracket, surge speed;
 * ``REPORT/stability.csv`` and ``REPORT/report_*.csv`` (+ ``report_meta.json``) if present;
-* ``REPORT/calving_changes.json`` (``make calving-changes``), ``REPORT/weertman_slab.json``
+* ``REPORT/calving_changes.json`` (``make calving-changes``), ``REPORT/calving_contacts.json``
+  (``make calving-contacts``), ``REPORT/weertman_slab.json``
   (``make weertman``), ``REPORT/spreading_shapes.json`` (``make spreading-shapes``) and
   ``REPORT/surge_study.json`` (``make surge-study``) if present;
 * every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
@@ -514,29 +515,50 @@ def error_report(report):
 
 
 # ------------------------------------------------------------------ outputs
-def calving_changes(report):
-    doc = read_json(os.path.join(report, "calving_changes.json")) if report else None
+CALVING_STUDIES = {
+    "calving_changes": ("Calving with a changed geometry (`make calving-changes`)",
+                        "The calving map's arresting cells with a waterline notch or a bed drop under the front",
+                        "calving, changed geometry (`make calving-changes`)"),
+    "calving_contacts": ("Calving with contacts softer than the bonds (`make calving-contacts`)",
+                         "The 6 m bed-drop cells with contacts made after bonding at a fraction of the bonds' "
+                         "stiffness (`contact_stiffness`), beside the same seeds without",
+                         "calving, soft contacts (`make calving-contacts`)"),
+}
+
+
+def calving_changes(report, name="calving_changes"):
+    """The section and status row of a calving study's page (``name``.json: calving_changes.py's runs)."""
+    doc = read_json(os.path.join(report, name + ".json")) if report else None
     if not doc or not doc.get("runs"):
         return None
+    title, intro, row = CALVING_STUDIES[name]
     cells = {}
     for r in doc["runs"]:
         cells.setdefault((r["change"], r["damping"], r["eps_c"]), []).append(r)
-    lines, best = [], None
+    lines, best, per_change = [], None, {}
     for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: str(kv[0])):
         n = sum(1 for r in rs if r["calving_at_any"])
         late = sum(1 for r in rs if r["classes"] and r["classes"][-1][1] == "calving")
+        grind = sum(1 for r in rs if r["classes"] and r["classes"][-1][1] == "grinding")
         e = ("%.0e" % eps).replace("e-0", "e-")
         lines.append(f"- {change}, {damping}, ε_c = {e}: {n} of {len(rs)} seeds calve at some snapshot, "
-                     f"{late} still at the end.")
+                     f"{late} still at the end, {grind} grind.")
         if change != "none (paper)" and n and (best is None or (late, n) > best[0]):
             best = ((late, n), f"{change} ({damping}, ε_c {e}): {n}/{len(rs)} seeds calve, {late} at the end")
-    head = [best[1]] if best else []
-    md = ["## Calving with a changed geometry (`make calving-changes`)", "",
-          "The calving map's arresting cells with a waterline notch or a bed drop under the front; classes of "
-          "`analysis/calving_outcome.py` (issue 16's criteria) at every snapshot.", "", *lines, "",
-          "Table: `report/calving_changes.md`."]
+        t = per_change.setdefault(change, [0, 0, 0])
+        t[0], t[1], t[2] = t[0] + late, t[1] + grind, t[2] + len(rs)
+    if name == "calving_contacts":       # each stiffness over both dampings: calving and grinding at the end
+        def stiffness(change):
+            return change.split(", ")[-1] if "contacts ×" in change else "contacts × 1"
+        head = [f"{stiffness(c)}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
+                for c, v in sorted(per_change.items(), key=lambda kv: stiffness(kv[0]), reverse=True)]
+    else:
+        head = [best[1]] if best else []
+    md = [f"## {title}", "",
+          f"{intro}; classes of `analysis/calving_outcome.py` (issue 16's criteria) at every snapshot.", "", *lines, "",
+          f"Table: `report/{name}.md`."]
     total = sum(1 for r in doc["runs"] if r["calving_at_any"])
-    status = [["calving, changed geometry (`make calving-changes`)", "; ".join(head) or "no run calves",
+    status = [[row, "; ".join(head) or "no run calves",
                "calves at the paper's parameters", f"{total} of {len(doc['runs'])} runs calve at some snapshot"]]
     return "\n".join(md), status
 
@@ -638,7 +660,8 @@ def spreading_shapes(report):
 def results(runs, report):
     R = Runs(runs)
     parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
-    parts += [stability(report), error_report(report), calving_changes(report), weertman(report), spreading_shapes(report),
+    parts += [stability(report), error_report(report), calving_changes(report), calving_changes(report, "calving_contacts"),
+              weertman(report), spreading_shapes(report),
               surge_study(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
