@@ -9,10 +9,13 @@ cases, each an object of keys:
 ``long``               the struck block's (Lx, Lz) [m] (default (30, 10))
 ``eps_c``              bond fracture strain (default 1e-4, calving's)
 ``shear_strength_ratio`` (default 0.35, the calving cells of report/calving_changes.md)
+``local_damping``      NewtonIntegrator's damping D (default 0)
+``dashpot``            C' [N s/m] of engines/yade/dashpot.py's contact dashpot (default 0: none)
+``dashpot_mode``       ``normal`` or ``full`` (default normal)
 
 Both blocks are built and bonded by engines/yade/block.py (``build``, ``bond``) from
 engines/model/lattice.build_packing at a = 1 m, E = 1e9 Pa, rho = 917 kg/m^3, the parameters'
-defaults otherwise; no floor, no gravity, no damping; a gap of a/10 keeps the blocks' bonds
+defaults otherwise; no floor, no gravity, no damping unless asked; a gap of a/10 keeps the blocks' bonds
 apart.  The run lasts ``traversals`` (default 3) times the struck block's length over the 2D
 P-wave speed c = sqrt(E / (rho (1 - nu^2))) (the lattice's nu), long enough for the pulse to reach
 the far face and come back as tension.  Prints one JSON line: per case, the bonds broken in each
@@ -61,10 +64,21 @@ def run(cfg):
     micro = material.micro_params(E, RHO, A, vals["eps_c"], 2, vals["shear_ratio"], vals["alpha_kr"],
                                   vals["shear_strength_ratio"])
     p, n1 = packing_of_two(cfg.get("short", (10.0, 10.0)), cfg.get("long", (30.0, 10.0)), A)
-    scene = block.build(O, p, micro, vals, 0.0)
+    scene = block.build(O, p, micro, vals, float(cfg.get("local_damping", 0.0)))
     O.dt = 0.2 * math.sqrt(micro.mass / micro.kn)
     bonds0 = block.bond(O, scene, p)
     contacts.soften(O, micro, vals)
+    if float(cfg.get("dashpot", 0.0)) > 0:
+        global DASHPOT                           # PyRunner commands run in this module's namespace
+        from types import SimpleNamespace
+        from yade.wrapper import PyRunner
+        from engines.yade.dashpot import Dashpot
+        sim = SimpleNamespace(O=O, runner=SimpleNamespace(positions=lambda: block.particle_positions(p.n)),
+                              setup=SimpleNamespace(packing=p))
+        DASHPOT = Dashpot(sim, float(cfg["dashpot"]), full=cfg.get("dashpot_mode", "normal") == "full")
+        DASHPOT._pairs()
+        DASHPOT.x_prev = block.particle_positions(p.n)
+        O.engines = O.engines[:3] + [PyRunner(command="DASHPOT.step()", iterPeriod=1)] + O.engines[3:]
     for k in range(n1):
         O.bodies[k].state.vel = (float(cfg["v"]), 0.0, 0.0)
     nu = micro.lattice_poisson["nu_xz"]

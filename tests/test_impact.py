@@ -8,7 +8,8 @@ so bonds must break above about v* = 2 c eps_c, c the 2D P-wave speed sqrt(E / (
 whatever the stiffness of the contact through which the pulse enters (it only shapes the pulse's
 front).  Measured (2023.02a): the first bonds break between 0.08 and 0.09 m/s with contacts as
 stiff as the bonds, 0.08-0.10 at 0.3 of it and 0.10-0.12 at 0.1 (v* = 0.22 m/s; shear strength 1
-moves the stiff contact's onset to 0.10-0.13 m/s)."""
+moves the stiff contact's onset to 0.10-0.13 m/s); with local damping D = 0.13 0.16-0.22 m/s, with
+D = 0.258 0.4-0.6 m/s (the moving block breaking from 0.3 m/s), with the dashpot C' = 1e5 0.09-0.2 m/s."""
 import json
 import math
 import os
@@ -23,16 +24,18 @@ C = math.sqrt(E / (RHO * (1.0 - NU * NU)))     # 2D P-wave speed [m/s]
 V_STAR = 2.0 * C * EPS_C                       # 0.22 m/s
 V_FAST = 1.3                                   # the calving runs' peak rms speed (report/calving_contacts.md)
 CASES = [(v, r) for r in (1.0, 0.1) for v in (0.25 * V_STAR, V_STAR, V_FAST)]
+DAMPED = [("local", 0.4), ("dashpot", V_STAR)]   # D = 0.258 (calving's, from C' = 1e5) and the dashpot C' = 1e5
 
 
 @pytest.fixture(scope="module")
 def impacts():
-    cases = [{"v": v, "contact_stiffness": r, "eps_c": EPS_C} for v, r in CASES]
+    cases = ([{"v": v, "contact_stiffness": r, "eps_c": EPS_C} for v, r in CASES]
+             + [{"v": 0.4, "local_damping": 0.258}, {"v": V_STAR, "dashpot": 1e5, "dashpot_mode": "full"}])
     p = subprocess.run([PY, os.path.join(ROOT, "tests", "impact_blocks.py"), json.dumps(cases)],
                        capture_output=True, text=True, timeout=300, cwd=ROOT,
                        env=dict(os.environ, OMP_NUM_THREADS="1"))
     assert p.returncode == 0, p.stderr[-3000:]
-    return dict(zip(CASES, json.loads(p.stdout.strip().splitlines()[-1])))
+    return dict(zip(CASES + DAMPED, json.loads(p.stdout.strip().splitlines()[-1])))
 
 
 def test_blocks_are_bonded_and_apart(impacts):
@@ -57,3 +60,14 @@ def test_soft_contacts_leave_most_of_a_fast_impact(impacts):
     n = impacts[(V_FAST, 0.1)]["bonds"][1]
     assert soft > 0.5 * n
     assert soft > 0.7 * stiff
+
+
+def test_damping_in_the_frame_of_the_struck_block(impacts):
+    """NewtonIntegrator's local damping acts on each particle's absolute motion, not on relative
+    motion: at D = 0.258 a block hitting one at rest at 0.4 m/s loses bonds itself while the
+    struck block keeps every bond.  The paper's C' as a dashpot on relative velocities (full mode,
+    as HiDEM applies it) leaves the struck block breaking at v* as without damping."""
+    loc = impacts[("local", 0.4)]["broken"]
+    assert loc[0] > 0 and loc[1] == 0
+    dp = impacts[("dashpot", V_STAR)]
+    assert dp["broken"][1] > 0.02 * dp["bonds"][1]
