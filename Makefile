@@ -37,7 +37,7 @@ help:
 	@echo "make slope-damping  the slope's end members under each damping and at a = 2.5 to 1.67 m -> report/slope_damping.md"
 	@echo "make slope-damping-fine  the unanchored slope block at a = 1.25 m (read by make slope-damping when present)"
 	@echo "make calving-changes  the map's arrest cells with a waterline notch or a bed drop under the front (issue 16) -> report/calving_changes.md"
-	@echo "make calving-contacts  the bed-drop cells with contacts softer than the bonds, beside the same runs without (issue 16) -> report/calving_contacts.md"
+	@echo "make calving-contacts  the bed-drop cells with contacts softer than the bonds, beside the same runs without and with the dashpot C' (issue 16) -> report/calving_contacts.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
 
@@ -217,7 +217,8 @@ report/calving_changes.md: $(RUNS)/calving_changes/.done $(call deps,analysis/ca
 
 # make calving-contacts: issue 16's contacts softer than the bonds (yade_scripts/calving.py contact_stiffness,
 # engines/yade/contacts.py) on the 6 m bed-drop cells of make calving-changes (D = 0.13 and D = 0.258, seeds 1-3),
-# each beside the same run with contacts as stiff as the bonds: data/calving_contacts.table, then
+# each beside the same run with contacts as stiff as the bonds, and the D = 0.258 seeds with the paper's C' as a
+# dashpot (dashpot_mode full) in place of the local damping: data/calving_contacts.table, then
 # report/calving_contacts.md and figures/calving_contacts_spectra.png (analysis/calving_changes.py page=contacts).
 CALVING_CONTACTS_RUNS = $(shell sed -n "s/^\([A-Za-z][^ ]*_seed[0-9]*\) .*/runs\/calving_contacts\/\1/p" data/calving_contacts.table)
 .PHONY: calving-contacts

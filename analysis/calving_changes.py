@@ -52,7 +52,9 @@ INTRO = {
                  "paper start: prestress none, fracture live from t = 0, t_end = 20 s, the 6 m bed drop of "
                  "report/calving_changes.md). *contacts × r*: every contact made after bonding has r times the "
                  "bonds' stiffnesses (`contact_stiffness`, engines/yade/contacts.py); the runs without it are the "
-                 "same cells and seeds with contacts as stiff as the bonds."),
+                 "same cells and seeds with contacts as stiff as the bonds. *dashpot C'*: the paper's C' = 1e5 N s/m "
+                 "on the whole relative velocity of touching pairs (`dashpot=1 dashpot_mode=full`, "
+                 "engines/yade/dashpot.py) in place of the local damping, seeds 1-3 of the D = 0.258 cell."),
 }
 
 

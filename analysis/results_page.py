@@ -522,7 +522,7 @@ CALVING_STUDIES = {
     "calving_contacts": ("Calving with contacts softer than the bonds (`make calving-contacts`)",
                          "The 6 m bed-drop cells with contacts made after bonding at a fraction of the bonds' "
                          "stiffness (`contact_stiffness`), beside the same seeds without",
-                         "calving, soft contacts (`make calving-contacts`)"),
+                         "calving, soft contacts and the dashpot (`make calving-contacts`)"),
 }
 
 
@@ -545,13 +545,15 @@ def calving_changes(report, name="calving_changes"):
                      f"{late} still at the end, {grind} grind.")
         if change != "none (paper)" and n and (best is None or (late, n) > best[0]):
             best = ((late, n), f"{change} ({damping}, ε_c {e}): {n}/{len(rs)} seeds calve, {late} at the end")
-        t = per_change.setdefault(change, [0, 0, 0])
+        t = per_change.setdefault((change, damping.startswith("dashpot")), [0, 0, 0])
         t[0], t[1], t[2] = t[0] + late, t[1] + grind, t[2] + len(rs)
     if name == "calving_contacts":       # each stiffness over both dampings: calving and grinding at the end
-        def stiffness(change):
-            return change.split(", ")[-1] if "contacts ×" in change else "contacts × 1"
-        head = [f"{stiffness(c)}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
-                for c, v in sorted(per_change.items(), key=lambda kv: stiffness(kv[0]), reverse=True)]
+        def label(key):
+            change, dashpot = key
+            return ((change.split(", ")[-1] if "contacts ×" in change else "contacts × 1")
+                    + (" with the dashpot C′" if dashpot else ""))
+        head = [f"{label(c)}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
+                for c, v in sorted(per_change.items(), key=lambda kv: (not kv[0][1], label(kv[0])), reverse=True)]
     else:
         head = [best[1]] if best else []
     md = [f"## {title}", "",
