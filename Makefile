@@ -11,10 +11,10 @@ deps     = $(shell $(PY) -m engines.run.deps $(1))
 FIG     := figures
 RUNS    := runs
 
-.PHONY: setup test test-slow figures bench calibrate calibrate-creep verification glen creep-k finite-strain weertman spreading-shapes mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
+.PHONY: setup test test-slow figures figures-serial bench calibrate calibrate-creep verification glen creep-k finite-strain weertman spreading-shapes mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
 
 help:
-	@echo "make figures   every paper scene that exists, default resolution -> figures/"
+	@echo "make figures   every paper scene that exists, default resolution -> figures/ (FIGURE_JOBS=2 simulations at a time)"
 	@echo "make test      fast test suite (installs what it needs first)"
 	@echo "make results   report/results.md, the README status block and docs/parameters.md from the runs of make figures"
 	@echo "make test-slow the long checks (marked slow)"
@@ -59,7 +59,18 @@ test-slow: setup
 	$(PY) -m pytest -q -m slow
 
 # ---------------------------------------------------------------- figures
-figures: verification glen creep-k fig2 fig3a fig4 fig5 fig6 fig7 fig3b results
+# make figures: the K study first and alone (its wall times are its result), then every other sweep
+# FIGURE_JOBS at a time (make -j) with at most FIGURE_JOBS simulations running at once: each run takes
+# a CPU slot before it builds anything (GLACIER_SLOTS, engines/run/slots.py), so a batch of jobs=2 beside
+# another waits instead of oversubscribing the cores; then the results page.  make figures-serial: the
+# same targets one after another, as before.
+FIGURE_JOBS ?= 2
+FIGURE_PARTS := glen fig5 fig6 fig7 fig3b fig2 fig3a fig4 verification
+figures: | setup
+	$(MAKE) creep-k
+	GLACIER_SLOTS=$(FIGURE_JOBS) $(MAKE) -j$(FIGURE_JOBS) $(FIGURE_PARTS)
+	$(MAKE) results
+figures-serial: creep-k $(FIGURE_PARTS) results
 
 verification: $(FIG)/verification_elastic_brittle.png
 

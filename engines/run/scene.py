@@ -25,6 +25,7 @@ Everything else happens here, in this order, so that bad input never starts a ru
 import math
 import os
 import sys
+import time
 import types
 
 import numpy as np
@@ -32,6 +33,7 @@ import numpy as np
 from ..yade import block, env as yade_env
 from . import params as P
 from . import runner as R
+from . import slots
 from .params import has_water
 from .setup import Setup
 
@@ -48,6 +50,7 @@ def prepare(scene, table, argv=None, check=None):
     vals, given = P.parse(table, argv)
     if check:
         check(vals)
+    slots.count()                   # GLACIER_SLOTS, if set, must be readable before anything starts
     setup = Setup(vals)
     run = R.Runner(scene, table, vals, given, root_dir())
     st = run.check_output()
@@ -64,6 +67,9 @@ def main(scene, table, engines, build=None, summarize=None, check=None, argv=Non
         run, setup, st = prepare(scene, table, argv, check)
     except P.ParamError as e:
         P.fail(e)
+    # a CPU slot (engines/run/slots.py, make figures): waited for before anything is built or written
+    slots.hold(run.root, None if run.quiet else lambda m: print(f"[{scene}] {m}", file=sys.stderr, flush=True))
+    run.t0_wall = time.time()       # the run's wall time starts when it has its slot
     sim, domain = begin(run, setup, st, engines, build)
     try:
         run.run(setup.dt, engines_state=sim.engines_state, domain=domain, restarted=st is not None)
