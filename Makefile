@@ -38,6 +38,7 @@ help:
 	@echo "make slope-damping-fine  the unanchored slope block at a = 1.25 m (read by make slope-damping when present)"
 	@echo "make calving-changes  the map's arrest cells with a waterline notch or a bed drop under the front (issue 16) -> report/calving_changes.md"
 	@echo "make calving-contacts  the bed-drop cells with contacts softer than the bonds, beside the same runs without and with the dashpot C' (issue 16) -> report/calving_contacts.md"
+	@echo "make calving-robust  the bed-drop cell that calves at 20 s, at a = 0.5 m and with porosity 0.1, three seeds (issue 16) -> report/calving_robust.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
 
@@ -240,6 +241,20 @@ $(RUNS)/calving_contacts/.done: $(call deps,yade_scripts/calving.py engines/run/
 report/calving_contacts.md: $(RUNS)/calving_contacts/.done $(call deps,analysis/calving_changes.py)
 	$(PY) analysis/calving_changes.py $(CALVING_CONTACTS_RUNS) page=contacts out=$@ \
 		fig=$(FIG)/calving_contacts_spectra.png > /dev/null
+
+# make calving-robust: issue 16's robustness table for the one cell that still calves at 20 s (the 6 m bed drop
+# at D = 0.258, eps_c = 1e-4): at a = 0.5 m with the same D and with D from C' at that a (0.81), and with
+# porosity 0.1, beside the cell itself; three seeds each, one for D from C' (data/calving_robust.table, ~100 CPU-min:
+# an a = 0.5 m run costs ~22 CPU-min, 15x one at 1 m), then report/calving_robust.md and figures/calving_robust_spectra.png.
+CALVING_ROBUST_RUNS = $(shell sed -n "s/^\([A-Za-z][^ ]*_seed[0-9]*\) .*/runs\/calving_robust\/\1/p" data/calving_robust.table)
+.PHONY: calving-robust
+calving-robust: report/calving_robust.md
+$(RUNS)/calving_robust/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving_robust.table data/calibration.json | setup
+	-$(PY) -m engines.run.batch data/calving_robust.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),2)
+	touch $@
+report/calving_robust.md: $(RUNS)/calving_robust/.done $(call deps,analysis/calving_changes.py)
+	$(PY) analysis/calving_changes.py $(CALVING_ROBUST_RUNS) page=robust out=$@ \
+		fig=$(FIG)/calving_robust_spectra.png > /dev/null
 
 # ---------------------------------------------------------------- 3D calving slab (issue 19)
 # make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in

@@ -17,7 +17,7 @@ Reads (a missing study is reported as "not run", never guessed):
   surge-debris exponent of Fig. 3B): classes, critical anchored-fraction bracket, surge speed;
 * ``REPORT/stability.csv`` and ``REPORT/report_*.csv`` (+ ``report_meta.json``) if present;
 * ``REPORT/calving_changes.json`` (``make calving-changes``), ``REPORT/calving_contacts.json``
-  (``make calving-contacts``), ``REPORT/weertman_slab.json``
+  (``make calving-contacts``), ``REPORT/calving_robust.json`` (``make calving-robust``), ``REPORT/weertman_slab.json``
   (``make weertman``), ``REPORT/spreading_shapes.json`` (``make spreading-shapes``) and
   ``REPORT/surge_study.json`` (``make surge-study``) if present;
 * every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
@@ -523,6 +523,10 @@ CALVING_STUDIES = {
                          "The 6 m bed-drop cells with contacts made after bonding at a fraction of the bonds' "
                          "stiffness (`contact_stiffness`), beside the same seeds without",
                          "calving, soft contacts and the dashpot (`make calving-contacts`)"),
+    "calving_robust": ("Calving against particle size and porosity (`make calving-robust`)",
+                       "The 6 m bed-drop cell that still calves at 20 s (D = 0.258, ε_c = 1e-4), at a = 0.5 m with "
+                       "the same D and with D from C' at that a, and with porosity 0.1",
+                       "calving, bed drop across a and porosity (`make calving-robust`)"),
 }
 
 
@@ -554,6 +558,14 @@ def calving_changes(report, name="calving_changes"):
                     + (" with the dashpot C′" if dashpot else ""))
         head = [f"{label(c)}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
                 for c, v in sorted(per_change.items(), key=lambda kv: (not kv[0][1], label(kv[0])), reverse=True)]
+    elif name == "calving_robust":       # every cell: what changed against the a = 1 m, porosity 0.01 cell
+        cell = {}
+        for r in doc["runs"]:
+            extra = ", ".join(x for x in r["change"].split(", ") if x.startswith(("a =", "porosity"))) or "a = 1 m"
+            c = cell.setdefault(f"{extra} ({r['damping']})", [0, 0, 0])
+            last = r["classes"][-1][1] if r["classes"] else None
+            c[0], c[1], c[2] = c[0] + (last == "calving"), c[1] + (last == "grinding"), c[2] + 1
+        head = [f"{k}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind" for k, v in sorted(cell.items())]
     else:
         head = [best[1]] if best else []
     md = [f"## {title}", "",
@@ -663,6 +675,7 @@ def results(runs, report):
     R = Runs(runs)
     parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
     parts += [stability(report), error_report(report), calving_changes(report), calving_changes(report, "calving_contacts"),
+              calving_changes(report, "calving_robust"),
               weertman(report), spreading_shapes(report),
               surge_study(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",

@@ -150,3 +150,7 @@ def test_changes_page_bins_and_names():
     assert cc.change_text({"bed_drop_x": 6.0, "bed_drop_depth": 10.0, "contact_stiffness": 0.1}) == \
         "bed drop 6 m, 10 m deeper, contacts × 0.1"
     assert cc.change_text({"contact_stiffness": 1.0}) == "none (paper)"
+    # calving.py's own defaults (a = 1 m, porosity 0.01) are no change; others are named
+    assert cc.change_text({"a": 1.0, "porosity": 0.01}) == "none (paper)"
+    assert cc.change_text({"bed_drop_x": 6.0, "bed_drop_depth": 10.0, "a": 0.5, "porosity": 0.1}) == \
+        "bed drop 6 m, 10 m deeper, a = 0.5 m, porosity 0.1"
