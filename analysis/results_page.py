@@ -681,7 +681,9 @@ def results(runs, report):
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
              "stability (make stability)", "error report (make report)", "calving changes (make calving-changes)",
+             "calving contacts (make calving-contacts)", "calving robustness (make calving-robust)",
              "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
+    assert len(names) == len(parts), "one name per part of the page"
     revs = {}
     for m in R.man.values():
         r = short_rev(m.get("git_revision"))
