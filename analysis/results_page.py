@@ -562,7 +562,7 @@ def calving_changes(report, name="calving_changes"):
         cell = {}
         for r in doc["runs"]:
             extra = ", ".join(x for x in r["change"].split(", ") if x.startswith(("a =", "porosity"))) or "a = 1 m"
-            c = cell.setdefault(f"{extra} ({r['damping']})", [0, 0, 0])
+            c = cell.setdefault(f"{extra}, {r['damping']}", [0, 0, 0])
             last = r["classes"][-1][1] if r["classes"] else None
             c[0], c[1], c[2] = c[0] + (last == "calving"), c[1] + (last == "grinding"), c[2] + 1
         head = [f"{k}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind" for k, v in sorted(cell.items())]
