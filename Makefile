@@ -209,6 +209,20 @@ $(RUNS)/calving_map/.done: $(call deps,yade_scripts/calving.py engines/run/batch
 report/calving_map.md: $(RUNS)/calving_map/.done $(call deps,analysis/calving_outcome.py)
 	$(PY) analysis/calving_outcome.py $(CALVING_MAP_RUNS) out=$@ > /dev/null
 
+# A study of analysis/calving_changes.py's pages: $(1) its name (table data/$(1).table, runs in runs/$(1),
+# page report/$(1).md and figures/$(1)_spectra.png, target $(1) with - for _), $(2) the page, $(3) the table's
+# lines run at a time unless jobs= is given, $(4) further run folders shown as the reference.
+define calving_page_study
+$(1)_RUNS = $$(shell sed -n "s/^\([A-Za-z][^ ]*_seed[0-9]*\) .*/runs\/$(1)\/\1/p" data/$(1).table)
+.PHONY: $(subst _,-,$(1))
+$(subst _,-,$(1)): report/$(1).md
+$$(RUNS)/$(1)/.done: $$(call deps,yade_scripts/calving.py engines/run/batch.py) data/$(1).table data/calibration.json | setup
+	-$$(PY) -m engines.run.batch data/$(1).table yade_scripts/calving.py jobs=$$(if $$(jobs),$$(jobs),$(3))
+	touch $$@
+report/$(1).md: $$(RUNS)/$(1)/.done $$(call deps,analysis/calving_changes.py)
+	$$(PY) analysis/calving_changes.py $$($(1)_RUNS) $(4) page=$(2) out=$$@ fig=$$(FIG)/$(1)_spectra.png > /dev/null
+endef
+
 # make calving-changes: issue 16's smallest geometry changes (waterline notch, bed drop; yade_scripts/calving.py
 # notch_depth, notch_height, bed_drop_x, bed_drop_depth) on the map's arrest cells (paper start, D = 0.13 and
 # D = 0.258, eps_c = 1e-4, shear 0.35): the runs of data/calving_changes.table one at a time, then
@@ -216,45 +230,21 @@ report/calving_map.md: $(RUNS)/calving_map/.done $(call deps,analysis/calving_ou
 # calving_outcome's classes per run and cell, the spectra of the runs that broke up), with the map's
 # unchanged runs of those cells as the reference where make calving-map has made them.
 # Measured: 268-640 s a run (one core of a machine shared with two other runs), 11 runs, 83 min in all.
-CALVING_CHANGES_RUNS = $(shell sed -n "s/^\([A-Za-z][^ ]*_seed[0-9]*\) .*/runs\/calving_changes\/\1/p" data/calving_changes.table)
 CALVING_CHANGES_REF = $(wildcard $(RUNS)/calving_map/paper_D0.13_e1e-4_s0.35_seed* $(RUNS)/calving_map/paper_D0.258_e1e-4_s0.35_seed*)
-.PHONY: calving-changes
-calving-changes: report/calving_changes.md
-$(RUNS)/calving_changes/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving_changes.table data/calibration.json | setup
-	-$(PY) -m engines.run.batch data/calving_changes.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),1)
-	touch $@
-report/calving_changes.md: $(RUNS)/calving_changes/.done $(call deps,analysis/calving_changes.py)
-	$(PY) analysis/calving_changes.py $(CALVING_CHANGES_RUNS) $(CALVING_CHANGES_REF) out=$@ \
-		fig=$(FIG)/calving_changes_spectra.png > /dev/null
+$(eval $(call calving_page_study,calving_changes,changes,1,$$(CALVING_CHANGES_REF)))
 
 # make calving-contacts: issue 16's contacts softer than the bonds (yade_scripts/calving.py contact_stiffness,
 # engines/yade/contacts.py) on the 6 m bed-drop cells of make calving-changes (D = 0.13 and D = 0.258, seeds 1-3),
 # each beside the same run with contacts as stiff as the bonds, and the D = 0.258 seeds with the paper's C' as a
 # dashpot (dashpot_mode full) in place of the local damping: data/calving_contacts.table, then
 # report/calving_contacts.md and figures/calving_contacts_spectra.png (analysis/calving_changes.py page=contacts).
-CALVING_CONTACTS_RUNS = $(shell sed -n "s/^\([A-Za-z][^ ]*_seed[0-9]*\) .*/runs\/calving_contacts\/\1/p" data/calving_contacts.table)
-.PHONY: calving-contacts
-calving-contacts: report/calving_contacts.md
-$(RUNS)/calving_contacts/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving_contacts.table data/calibration.json | setup
-	-$(PY) -m engines.run.batch data/calving_contacts.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),1)
-	touch $@
-report/calving_contacts.md: $(RUNS)/calving_contacts/.done $(call deps,analysis/calving_changes.py)
-	$(PY) analysis/calving_changes.py $(CALVING_CONTACTS_RUNS) page=contacts out=$@ \
-		fig=$(FIG)/calving_contacts_spectra.png > /dev/null
+$(eval $(call calving_page_study,calving_contacts,contacts,1,))
 
 # make calving-robust: issue 16's robustness table for the one cell that still calves at 20 s (the 6 m bed drop
 # at D = 0.258, eps_c = 1e-4): at a = 0.5 m with the same D and with D from C' at that a (0.81), and with
 # porosity 0.1, beside the cell itself; three seeds each, one for D from C' (data/calving_robust.table, ~100 CPU-min:
 # an a = 0.5 m run costs ~22 CPU-min, 15x one at 1 m), then report/calving_robust.md and figures/calving_robust_spectra.png.
-CALVING_ROBUST_RUNS = $(shell sed -n "s/^\([A-Za-z][^ ]*_seed[0-9]*\) .*/runs\/calving_robust\/\1/p" data/calving_robust.table)
-.PHONY: calving-robust
-calving-robust: report/calving_robust.md
-$(RUNS)/calving_robust/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving_robust.table data/calibration.json | setup
-	-$(PY) -m engines.run.batch data/calving_robust.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),2)
-	touch $@
-report/calving_robust.md: $(RUNS)/calving_robust/.done $(call deps,analysis/calving_changes.py)
-	$(PY) analysis/calving_changes.py $(CALVING_ROBUST_RUNS) page=robust out=$@ \
-		fig=$(FIG)/calving_robust_spectra.png > /dev/null
+$(eval $(call calving_page_study,calving_robust,robust,2,))
 
 # ---------------------------------------------------------------- 3D calving slab (issue 19)
 # make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in
