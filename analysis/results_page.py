@@ -539,7 +539,7 @@ def calving_changes(report, name="calving_changes"):
     cells = {}
     for r in doc["runs"]:
         cells.setdefault((r["change"], r["damping"], r["eps_c"]), []).append(r)
-    lines, best, per_change = [], None, {}
+    lines, best, per_change, per_cell = [], None, {}, {}
     for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: str(kv[0])):
         n = sum(1 for r in rs if r["calving_at_any"])
         late = sum(1 for r in rs if r["classes"] and r["classes"][-1][1] == "calving")
@@ -549,6 +549,7 @@ def calving_changes(report, name="calving_changes"):
                      f"{late} still at the end, {grind} grind.")
         if change != "none (paper)" and n and (best is None or (late, n) > best[0]):
             best = ((late, n), f"{change} ({damping}, ε_c {e}): {n}/{len(rs)} seeds calve, {late} at the end")
+        per_cell[(change, damping)] = (late, grind, len(rs))
         t = per_change.setdefault((change, damping.startswith("dashpot")), [0, 0, 0])
         t[0], t[1], t[2] = t[0] + late, t[1] + grind, t[2] + len(rs)
     if name == "calving_contacts":       # each stiffness over both dampings: calving and grinding at the end
@@ -559,13 +560,11 @@ def calving_changes(report, name="calving_changes"):
         head = [f"{label(c)}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
                 for c, v in sorted(per_change.items(), key=lambda kv: (not kv[0][1], label(kv[0])), reverse=True)]
     elif name == "calving_robust":       # every cell: what changed against the a = 1 m, porosity 0.01 cell
-        cell = {}
-        for r in doc["runs"]:
-            extra = ", ".join(x for x in r["change"].split(", ") if x.startswith(("a =", "porosity"))) or "a = 1 m"
-            c = cell.setdefault(f"{extra}, {r['damping']}", [0, 0, 0])
-            last = r["classes"][-1][1] if r["classes"] else None
-            c[0], c[1], c[2] = c[0] + (last == "calving"), c[1] + (last == "grinding"), c[2] + 1
-        head = [f"{k}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind" for k, v in sorted(cell.items())]
+        def label(change, damping):
+            extra = ", ".join(x for x in change.split(", ") if x.startswith(("a =", "porosity"))) or "a = 1 m"
+            return f"{extra}, {damping}"
+        head = [f"{k}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
+                for k, v in sorted((label(*c), v) for c, v in per_cell.items())]
     else:
         head = [best[1]] if best else []
     md = [f"## {title}", "",
