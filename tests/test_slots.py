@@ -107,3 +107,22 @@ def test_a_scene_run_waits_for_its_slot_and_times_from_it(tmp_path):
     assert man["status"] == "complete"
     assert elapsed >= h["end"] - t0 - 0.05       # it could not finish before the holder let go
     assert man["wall_s"] < elapsed - 2.0         # the ~3.5 s wait is not in the run's wall time
+
+
+def test_a_batch_line_reports_its_wait_apart(tmp_path):
+    """A batch line that waited ~7 s for its slot reports its whole time and, apart, its run's own
+    time from the slot (its manifest's)."""
+    holder = start(tmp_path, 0, 1, hold=8.0)
+    time.sleep(0.5)
+    table = tmp_path / "t.table"
+    table.write_text(f"description  Lx  Lz  t_end  out\nwait  4  4  0.01  {tmp_path / 'run'}\n")
+    env = dict(os.environ, GLACIER_SLOTS="1", GLACIER_SLOTS_DIR=str(tmp_path / "slots"))
+    env.pop("GLACIER_SLOTS_ALL", None)
+    p = subprocess.run([PY, "-m", "engines.run.batch", str(table), "yade_scripts/block.py", "jobs=1"], cwd=ROOT,
+                       env=env, capture_output=True, text=True, timeout=120)
+    assert holder.wait(timeout=30) == 0 and p.returncode == 0, p.stderr
+    line = next(ln for ln in p.stderr.splitlines() if ln.startswith("[batch] wait"))
+    whole = float(line.split(" in ")[1].split(" s")[0])
+    own = float(line.split("(")[2].split(" s from its CPU slot")[0])
+    man = json.load(open(tmp_path / "run" / "manifest.json"))
+    assert own == round(man["wall_s"]) and whole - own >= 6.0, line

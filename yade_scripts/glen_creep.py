@@ -26,7 +26,7 @@ from engines.model import strain  # noqa: E402
 from engines.run import params, scene  # noqa: E402
 from engines.yade import creep, loading  # noqa: E402
 
-TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress", "confining"]
+TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress", "confining", "mass_scale"]
                       + ["relax_volume", "relax_break_stretch", "relax_flip"],
                       Lx=16.0, Lz=16.0, Ly=8.0, floor="frictionless", g=0.0, t_end=20.0, A=2e-20,
                       melt_period=500, melt_lambda_dt=0.05)

@@ -104,12 +104,31 @@ def run_line(script, words, env, root, die=False):
                        text=True)
     err = [ln for ln in p.stderr.strip().splitlines() if ln.strip()]
     msg = err[-1] if (p.returncode and err) else ("ok" if not p.returncode else "")
-    return {"rc": p.returncode, "wall_s": time.time() - t0, "host": host, "message": msg}
+    return {"rc": p.returncode, "wall_s": time.time() - t0, "host": host, "message": msg,
+            "run_s": manifest_wall(root, words)}
+
+
+def manifest_wall(root, words):
+    """The run's own wall time [s] from its manifest (after it took its CPU slot), None if unknown.  A batch
+    line's wall time also holds the scene's start and, under GLACIER_SLOTS, its wait for a slot; the report
+    shows both when they differ by more than a start (5 s)."""
+    import json
+    out = next((w[4:] for w in words if w.startswith("out=")), None)
+    if out is None:
+        return None
+    try:
+        with open(os.path.join(root, out, "manifest.json")) as f:
+            w = json.load(f).get("wall_s")
+        return float(w) if w is not None else None
+    except (OSError, ValueError, TypeError):
+        return None
 
 
 def report(job, res):
     where = f" on {res['host']}" if res.get("remote") else ""
-    print(f"[batch] {job['name']} (line {job['line']}): exit {res['rc']} in {res['wall_s']:.0f} s{where}  "
+    run_s = res.get("run_s")
+    own = f" ({run_s:.0f} s from its CPU slot)" if run_s is not None and res["wall_s"] - run_s > 5.0 else ""
+    print(f"[batch] {job['name']} (line {job['line']}): exit {res['rc']} in {res['wall_s']:.0f} s{own}{where}  "
           f"{res['message']}", file=sys.stderr, flush=True)
 
 

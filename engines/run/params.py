@@ -145,6 +145,11 @@ P("E", float, 1e9, "Pa", "Young's modulus of the ice assembly (calibrated)", "pa
   lo=1e5, hi=1e12)
 P("rho", float, 917.0, "kg/m^3", "bulk density of ice", "Cuffey & Paterson 2010; paper: 1000",
   lo=1.0, hi=1e4)
+P("mass_scale", float, 1.0, "-", "inertial mass multiplier: the particles' masses and inertias are those of density "
+  "rho * mass_scale, so the stable time step grows as sqrt(mass_scale); only without gravity (g = 0), where the density "
+  "enters nothing but inertia, and only for quasi-static runs", "choice (mass scaling, a standard DEM device for "
+  "quasi-static loading; glen_creep.py keeps the creep relaxation time at least 300 elastic response times)",
+  lo=1, hi=1e6)
 P("eps_c", float, 3e-4, "-", "fracture strain of a bond in tension", "paper Sect. 2: (1-5)e-4",
   lo=0, hi=0.1, lo_open=True)
 P("shear_ratio", float, 1.0 / 13.0, "-", "bond shear/normal stiffness ks/kn (1/13 gives nu=0.3 in 2D)",

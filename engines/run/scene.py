@@ -133,7 +133,7 @@ class Sim:
         r.info.update(dt_limit=self.setup.dt_limit, particles=self.setup.packing.n, bonds_initial=nb,
                       block_size_effective_m=self.setup.packing.size, local_damping=self.setup.damping,
                       micro=self.setup.micro.asdict(), total_mass_kg=r.total_mass,
-                      p_wave_speed=math.sqrt(self.vals["E"] / self.vals["rho"]))
+                      p_wave_speed=math.sqrt(self.vals["E"] / (self.vals["rho"] * self.vals.get("mass_scale", 1.0))))
         mp = self.setup.micro
         r.info["bond_energy_max_J"] = nb * 0.5 * mp.break_force ** 2 * (
             1.0 / mp.kn + (self.vals["shear_strength_ratio"] ** 2 / mp.ks if mp.ks > 0 else 0.0))

@@ -38,7 +38,7 @@ class Setup:
             cut = front.notch_mask(self.packing.pos, vals["a"], vals["water_level"], vals["notch_depth"],
                                    vals["notch_height"])
             self.packing = lattice.subset(self.packing, ~cut)
-        self.micro = material.micro_params(vals["E"], vals["rho"], vals["a"], vals["eps_c"], vals["dim"],
+        self.micro = material.micro_params(vals["E"], vals["rho"] * vals.get("mass_scale", 1.0), vals["a"], vals["eps_c"], vals["dim"],
                                            vals["shear_ratio"], vals["alpha_kr"], vals["shear_strength_ratio"],
                                            jitter=jit)
         checks.check_floor(vals, self.micro)
@@ -55,8 +55,10 @@ class Setup:
         elif vals.get("dashpot", False):
             self.damping = 0.0          # C' acts as a dashpot on relative velocities instead
         else:
+            # from the ice's own mass: under mass scaling the local damping (a fraction of the force) keeps the
+            # damping ratio of the unscaled particle
             self.damping = material.local_damping_from_contact_damping(vals["contact_damping"], self.micro.kn,
-                                                                       self.micro.mass)
+                                                                       self.micro.mass / vals.get("mass_scale", 1.0))
 
     def floor_top(self):
         """z of the floor's top [m]: the lowest particle bottom at start, less the bed drop's depth
