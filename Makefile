@@ -268,11 +268,11 @@ report/calving_3d.md: $(RUNS)/calving3d/.done $(call deps,analysis/calving_3d.py
 	  $(RUNS)/calving3d_dC/seed1) times=1,2,5 out=$@ fig=$(FIG)/calving_3d.png > /dev/null
 
 # ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
-# make fig4: the particle spreading run at spreading.py's defaults (a = 2 m, 255 particles, 7 physical
+# make fig4: the particle spreading run at spreading.py's defaults (a = 1.5 m, 20 particles across, 7 physical
 # years = 698.6 s simulated at E = 1e8; the creep settings of make spreading-shapes, none tuned on a spreading
 # benchmark), the FEM outlines (analysis/fem/ at its converged default, run once and cached in data/fem_fig4/,
 # ~10 s), the table runs/fig4/fig4_compare.{csv,md} and figures/fig4_spreading.png.  Measured: the particle run
-# reaches 7 yr in 140-230 s wall with the other core busy.  An unstable run (exit 3) still makes the figure from
+# reaches 7 yr in 363 s wall with the other core busy (make fig4-variants; 207 s at a = 2 m).  An unstable run (exit 3) still makes the figure from
 # the snapshots it wrote; an FEM change needs rm data/fem_fig4/*.
 FIG4_RUN := $(RUNS)/fig4/particles
 .PHONY: fig4

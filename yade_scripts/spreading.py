@@ -23,8 +23,9 @@ was tuned on a spreading benchmark:
   and this block's derived 0.214 moves its heights by at most 0.4 points (make
   fig4-variants);
 * ``eps_c=0.05`` (no fracture: a creep benchmark), ``relax_break_stretch=0`` and
-  a = 2 m (15 particles across; the 7-year run takes 2-4 min on one core; a = 3,
-  1.5 and 1 m in make fig4-variants).
+  a = 1.5 m (20 particles across; the 7-year run takes about 5 min on one core; a = 3,
+  2 and 1 m in make fig4-variants: the outline's error against the FEM at 7 yr falls from 8.7 % of the
+  block's area at 3 m to 6.2, 5.5 and 5.2 % at 2, 1.5 and 1 m).
 """
 import os
 import sys
@@ -40,7 +41,7 @@ from engines.yade import creep  # noqa: E402
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP
                       + ["relax_volume", "relax_break_stretch", "relax_flip", "out_years"],
                       Lx=30.0, Lz=30.0, Ly=10.0, floor="frictionless", E=1e8, A=7.59e-19, t_end=698.6,
-                      damp_gravity=True, a=2.0, eps_c=0.05, melt_period=500, melt_lambda_dt=0.05, refreeze_rate=1.0,
+                      damp_gravity=True, a=1.5, eps_c=0.05, melt_period=500, melt_lambda_dt=0.05, refreeze_rate=1.0,
                       melt_energy="deviatoric", relax_volume="linear", relax_break_stretch=0.0, relax_flip=0.05,
                       local_damping=0.3)
 
