@@ -205,7 +205,7 @@ def verifications():
     v.append(Verification(
         "spreading", "Continuum spreading (Fig. 4 block, base-width growth at 3 yr against full-Stokes FEM)",
         "spreading", "the full-Stokes Glen n = 3 outline (analysis/stokes_spreading.py) of the same effective block",
-        [spreading_t_end(), "out_years=[0,3]"], spreading_error,
+        ["a=2", spreading_t_end(), "out_years=[0,3]"], spreading_error,   # a = 2 m: the report's base (Fig. 4 runs 1.5 m)
         [dt_knob((0.3, 0.6)), a_knob([1.5, 2.0, 3.0], base=2.0, quick=[2.0, 3.0]),
          Knob("melt period K (steps)", [5, 15, 45], lambda k: [f"melt_period={k}"], 15, [15, 45]),
          Knob("A_sim (Pa^-3 s^-1)", [SPREAD_A / 2, SPREAD_A, SPREAD_A * 2],
