@@ -64,12 +64,17 @@ test-slow: setup
 # FIGURE_JOBS at a time (make -j) with at most FIGURE_JOBS simulations running at once: each run takes
 # a CPU slot before it builds anything (GLACIER_SLOTS, engines/run/slots.py), so a batch of jobs=2 beside
 # another waits instead of oversubscribing the cores; then the results page.  make figures-serial: the
-# same targets one after another, as before.
+# same targets one after another, as before.  make figures writes its own wall time, its slots and the
+# machine's cores to runs/make_figures.json, which the results page and the README's status block report with
+# how many of the figure runs it made (a make figures with nothing stale makes none).
 FIGURE_JOBS ?= 2
 FIGURE_PARTS := glen fig5 fig6 fig7 fig3b fig2 fig3a fig4 verification
 figures: | setup
+	mkdir -p $(RUNS) && date +%s > $(RUNS)/.figures_start
 	$(MAKE) creep-k
 	GLACIER_SLOTS=$(FIGURE_JOBS) $(MAKE) -j$(FIGURE_JOBS) $(FIGURE_PARTS)
+	printf '{"start": %s, "end": %s, "jobs": %s, "cores": %s}\n' "$$(cat $(RUNS)/.figures_start)" "$$(date +%s)" \
+	  $(FIGURE_JOBS) "$$(nproc)" > $(RUNS)/make_figures.json
 	$(MAKE) results
 figures-serial: creep-k $(FIGURE_PARTS) results
 
@@ -241,9 +246,10 @@ $(eval $(call calving_page_study,calving_changes,changes,1,$$(CALVING_CHANGES_RE
 $(eval $(call calving_page_study,calving_contacts,contacts,1,))
 
 # make calving-robust: issue 16's robustness table for the one cell that still calves at 20 s (the 6 m bed drop
-# at D = 0.258, eps_c = 1e-4): at a = 0.5 m with the same D and with D from C' at that a (0.81), and with
-# porosity 0.1, beside the cell itself; three seeds each, one for D from C' (data/calving_robust.table, ~100 CPU-min:
-# an a = 0.5 m run costs ~22 CPU-min, 15x one at 1 m), then report/calving_robust.md and figures/calving_robust_spectra.png.
+# at D = 0.258, eps_c = 1e-4): at a = 0.5 m with the same D, with D from C' at that a (0.81), with C' as a full
+# dashpot, and without the bed drop, and with porosity 0.1, beside the cell itself; three seeds each, one for D from
+# C', two for the dashpot (data/calving_robust.table, ~400 CPU-min: an a = 0.5 m run costs ~22 CPU-min, 15x one at
+# 1 m, ~100 with the dashpot), then report/calving_robust.md and figures/calving_robust_spectra.png.
 $(eval $(call calving_page_study,calving_robust,robust,2,))
 
 # ---------------------------------------------------------------- 3D calving slab (issue 19)
