@@ -74,7 +74,7 @@ figures: | setup
 	$(MAKE) creep-k
 	GLACIER_SLOTS=$(FIGURE_JOBS) $(MAKE) -j$(FIGURE_JOBS) $(FIGURE_PARTS)
 	printf '{"start": %s, "end": %s, "jobs": %s, "cores": %s}\n' "$$(cat $(RUNS)/.figures_start)" "$$(date +%s)" \
-	  $(FIGURE_JOBS) "$$(nproc)" > $(RUNS)/make_figures.json
+	  $(FIGURE_JOBS) "$$(getconf _NPROCESSORS_ONLN)" > $(RUNS)/make_figures.json
 	$(MAKE) results
 figures-serial: creep-k $(FIGURE_PARTS) results
 
