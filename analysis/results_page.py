@@ -543,10 +543,11 @@ CALVING_STUDIES = {
                          "The 6 m bed-drop cells with contacts made after bonding at a fraction of the bonds' "
                          "stiffness (`contact_stiffness`), beside the same seeds without",
                          "calving, soft contacts and the dashpot (`make calving-contacts`)"),
-    "calving_robust": ("Calving against particle size and porosity (`make calving-robust`)",
+    "calving_robust": ("Calving against particle size, damping and porosity (`make calving-robust`)",
                        "The 6 m bed-drop cell that still calves at 20 s (D = 0.258, ε_c = 1e-4), at a = 0.5 m with "
-                       "the same D and with D from C' at that a, and with porosity 0.1",
-                       "calving, bed drop across a and porosity (`make calving-robust`)"),
+                       "the same D, with D from C' at that a and with C' as a full dashpot, and with porosity 0.1; "
+                       "and the paper's geometry (no bed drop) at a = 0.5 m and D = 0.258",
+                       "calving, bed drop across a, damping and porosity (`make calving-robust`)"),
 }
 
 
@@ -582,7 +583,7 @@ def calving_changes(report, name="calving_changes"):
     elif name == "calving_robust":       # every cell: what changed against the a = 1 m, porosity 0.01 cell
         def label(change, damping):
             extra = ", ".join(x for x in change.split(", ") if x.startswith(("a =", "porosity"))) or "a = 1 m"
-            return f"{extra}, {damping}"
+            return f"{extra}{'' if 'bed drop' in change else ', no bed drop'}, {damping}"
         head = [f"{k}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
                 for k, v in sorted((label(*c), v) for c, v in per_cell.items())]
     else:
