@@ -33,6 +33,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from .launch import PY, ROOT, load_scene
+from .outputs import read_json
 from .params import Param, ParamError, fail, parse
 
 KILL_ENV = "GLACIER_BATCH_KILL_WORKER_AT"   # fault injection for the tests: the line whose worker dies
@@ -112,15 +113,11 @@ def manifest_wall(root, words):
     """The run's own wall time [s] from its manifest (after it took its CPU slot), None if unknown.  A batch
     line's wall time also holds the scene's start and, under GLACIER_SLOTS, its wait for a slot; the report
     shows both when they differ by more than a start (5 s)."""
-    import json
     out = next((w[4:] for w in words if w.startswith("out=")), None)
-    if out is None:
-        return None
+    m = read_json(os.path.join(root, out, "manifest.json")) if out is not None else None
     try:
-        with open(os.path.join(root, out, "manifest.json")) as f:
-            w = json.load(f).get("wall_s")
-        return float(w) if w is not None else None
-    except (OSError, ValueError, TypeError):
+        return float(m["wall_s"])
+    except (TypeError, KeyError, ValueError):
         return None
 
 

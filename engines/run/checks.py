@@ -54,10 +54,11 @@ def check_consistency(vals):
         raise ParamError("prestress", "a cryostatic prestress needs untilted gravity (tilt=0)")
     if has_water(vals) and vals["tilt"] != 0.0:
         raise ParamError("tilt", "water needs untilted gravity (tilt=0): the water surface is horizontal")
-    if vals.get("mass_scale", 1.0) != 1.0 and vals.get("g", 0.0) != 0.0:
-        raise ParamError("mass_scale", "mass scaling would scale the weight too: it needs g = 0")
-    if vals.get("mass_scale", 1.0) != 1.0 and vals.get("dashpot", False):
-        raise ParamError("mass_scale", "mass scaling would weaken the dashpot C' against the inertia: use dashpot=0")
+    if vals.get("mass_scale", 1.0) != 1.0:
+        if vals.get("g", 0.0) != 0.0:
+            raise ParamError("mass_scale", "mass scaling would scale the weight too: it needs g = 0")
+        if vals.get("dashpot", False):
+            raise ParamError("mass_scale", "mass scaling would weaken the dashpot C' against the inertia: use dashpot=0")
     if has_creep(vals):
         check_creep(vals)
 
