@@ -139,6 +139,7 @@ class Creep:
         self._kin = None                # kinematic: the bond arrays this engine owns (None: read them at the next pass)
         self._states = [O.bodies[b].state for b in range(n)] if read == "kinematic" else None
         self.syncs = 0
+        self.refreeze_scans = 0         # kinematic: refreezing scans between syncs (_refreeze_scan)
         self.sync_wall = 0.0
         self.writes = 0                 # bonds written to YADE by relax (rest overlaps, refreezes)
         self.erased = 0                 # kinematic: bonds found erased by YADE between syncs
@@ -283,7 +284,7 @@ class Creep:
         """Positions (x, z) [m] and angles [rad] of ``bodies`` one step back: the state YADE's last
         interaction loop saw (the pass runs after the integrator; x_prev = x - v dt, th_prev = th - w dt)."""
         st = [self._states[b] for b in bodies]
-        v = np.array([(s.vel[0], s.vel[2]) for s in st]).reshape(-1, 2)
+        v = np.array([(u[0], u[2]) for u in (s.vel for s in st)]).reshape(-1, 2)
         w = np.array([s.angVel[1] for s in st])
         return pos[bodies] - v * self.O.dt, th[bodies] - w * self.O.dt
 
@@ -320,7 +321,7 @@ class Creep:
         pos = particle_positions(n)[:, [0, 2]]
         th = self._angles()
         R = self.rest_ref / 2.0
-        k = {"bonds": bonds, "phys": phys, "made": np.array(made, dtype=np.int64), "ij": ij,
+        k = {"bonds": _objects(bonds), "phys": _objects(phys), "made": np.array(made, dtype=np.int64), "ij": ij,
              "unp": np.array(unp, dtype=float), "r1": np.full(len(ij), R),
              "r2": np.full(len(ij), R), "refresh": np.arange(0)}
         st = np.array(strength, dtype=float).reshape(-1, 3)
@@ -328,6 +329,16 @@ class Creep:
         self._kin = k
         self._set_refs(np.arange(len(ij)), pos, th, np.array(fsv, dtype=float).reshape(-1, 2),
                        np.array(mby, dtype=float))
+        self._refreeze(loose, pos, th)
+        self._since_sync = 0
+        self.syncs += 1
+        self.sync_wall += time.perf_counter() - t0
+
+    def _refreeze(self, loose, pos=None, th=None):
+        """Refreeze the touching unbonded ice pairs ``loose`` over the time since the last refreezing
+        (``_t_sync``) and add them to the owned arrays; ``pos``, ``th``: the particles' positions and
+        angles (read here if None and a pair refreezes)."""
+        O = self.O
         self.loose = len(loose)
         if self.refreeze_rate > 0 and loose:
             pf = model.refreeze_probability(self.refreeze_rate, O.time - self._t_sync)
@@ -338,13 +349,24 @@ class Creep:
                 self._forget(i.id1, i.id2)
             self.refrozen += len(new)
             if new:         # bonds from the next step on, with the unp and shear force they have now
+                if pos is None:
+                    pos, th = particle_positions(self.n)[:, [0, 2]], self._angles()
                 ph = [i.phys for i in new]
                 add = np.array([(i.id1, i.id2) for i in new], dtype=np.int64)
                 self._append(new, add, np.array([p.unp for p in ph]), pos, th,
                              np.array([(p.shearForce[0], p.shearForce[2]) for p in ph]), None)
         self._t_sync = O.time
-        self._since_sync = 0
-        self.syncs += 1
+
+    def _refreeze_scan(self):
+        """Refreezing between syncs, when it is due (REFREEZE_DT_MAX) but a sync is not: a scan of
+        O.interactions for the touching unbonded ice pairs alone, which reads no intact bond's
+        forces (a sync costs ~7x more; a scene with a fast lambda_f, spreading.py's 1/s, would
+        otherwise sync at every pass)."""
+        t0 = time.perf_counter()
+        n = self.n
+        loose = [i for i in self.O.interactions if i.isReal and i.id1 < n and i.id2 < n and i.phys.cohesionBroken]
+        self._refreeze(loose)
+        self.refreeze_scans += 1
         self.sync_wall += time.perf_counter() - t0
 
     def _set_refs(self, idx, pos, th, fs, mb):
@@ -373,8 +395,8 @@ class Creep:
         """Add bonds to the owned arrays (refrozen pairs), their strengths read at the next pass."""
         k = self._kin
         m0 = len(k["ij"])
-        k["bonds"] = k["bonds"] + list(bonds)
-        k["phys"] = k["phys"] + [b.phys for b in bonds]
+        k["bonds"] = np.concatenate([k["bonds"], _objects(bonds)])
+        k["phys"] = np.concatenate([k["phys"], _objects([b.phys for b in bonds])])
         k["ij"] = np.vstack([k["ij"], ij])
         k["made"] = np.concatenate([k["made"], [b.iterMadeReal for b in bonds]]).astype(np.int64)
         k["unp"] = np.concatenate([k["unp"], unp])
@@ -392,10 +414,8 @@ class Creep:
         keep = np.nonzero(~mask)[0]
         remap = np.full(len(mask), -1)
         remap[keep] = np.arange(len(keep))
-        k["bonds"] = [k["bonds"][j] for j in keep]
-        k["phys"] = [k["phys"][j] for j in keep]
         for name, v in list(k.items()):
-            if name not in ("bonds", "phys", "refresh"):
+            if name != "refresh":
                 k[name] = v[keep]
         r = remap[k["refresh"]]
         k["refresh"] = r[r >= 0]
@@ -407,12 +427,15 @@ class Creep:
         only for the bonds that break, melt or refreeze.  Every ``sync_every`` passes (and after a
         flip or a restart) _sync reads YADE's bonds again: it catches what YADE changed (tensile
         yields), refreezes loose pairs, and resets the references (the shadow forces agree with
-        YADE's to 1e-6 of the largest shear force, tests/test_creep_kinematic.py)."""
+        YADE's to 1e-6 of the largest shear force, tests/test_creep_kinematic.py); between syncs,
+        loose pairs whose refreezing is due are found by _refreeze_scan."""
         late = self.refreeze_rate * (self.O.time - getattr(self, "_t_sync", self.O.time)) > REFREEZE_DT_MAX
-        if self._kin is None or self._since_sync >= self.sync_every or late:
+        if self._kin is None or self._since_sync >= self.sync_every:
             if self._kin is None and not hasattr(self, "_t_sync"):
                 self._t_sync = self.t_last - dt
             self._sync()
+        elif late:
+            self._refreeze_scan()
         k = self._kin
         for j in k["refresh"].tolist():              # (re)set by YADE at the step after the change
             ph = k["phys"][j]
@@ -686,8 +709,8 @@ class Creep:
             k = {name: np.array(v, dtype=np.int64 if name in ("ij", "refresh", "made") else float)
                  for name, v in s["kin"].items()}
             k["ij"] = k["ij"].reshape(-1, 2)
-            k["bonds"] = [self.O.interactions[int(a), int(b)] for a, b in k["ij"].tolist()]
-            k["phys"] = [i.phys for i in k["bonds"]]
+            k["bonds"] = _objects([self.O.interactions[int(a), int(b)] for a, b in k["ij"].tolist()])
+            k["phys"] = _objects([i.phys for i in k["bonds"]])
             self._kin, self._since_sync = k, s["since_sync"]
         self._tri_ref = {(int(p), int(q), int(r)): float(v) for p, q, r, v in s.get("tri_ref", [])}
         self._tri_key = None
@@ -709,13 +732,21 @@ class Creep:
                 "creep_fracture": self.fracture, "fractured": self.fractured, "melted": self.melted,
                 "passes": self.passes, "wall_per_pass_s": self.wall / max(1, self.passes),
                 "max_lambda_dt": self.max_lam_dt, "melt_energy": self.energy, "elastic_time_s": self.t_elastic,
-                "creep_read": self.read, "creep_sync": self.sync_every, "syncs": self.syncs,
+                "creep_read": self.read, "creep_sync": self.sync_every, "syncs": self.syncs, "refreeze_scans": self.refreeze_scans,
                 "sync_wall_s": self.sync_wall, "relax_writes": self.writes, "erased_by_yade": self.erased}
 
 
-REFREEZE_DT_MAX = 0.02   # kinematic: a sync (and its refreezing) at least when lambda_f times the time since the
-#                          last one reaches this, so the loose pairs' refreezing is not delayed (tests/test_creep.py)
+REFREEZE_DT_MAX = 0.02   # kinematic: refreezing (a sync, or a scan of the loose pairs alone) at least when lambda_f
+#                          times the time since the last one reaches this, so it is not delayed (tests/test_creep.py)
 KIN_ARRAYS = ("ij", "made", "unp", "r1", "r2", "nadh", "sadh", "tanf", "us_ref", "phi_ref", "th1_ref", "th2_ref", "beta_ref", "refresh")   # the kinematic pass's owned arrays, saved with checkpoints
+
+
+def _objects(seq):
+    """A numpy array of Python objects (the kinematic pass's YADE interactions and their physics),
+    so that removing bonds is one gather rather than a list rebuilt in Python."""
+    out = np.empty(len(seq), dtype=object)
+    out[:] = list(seq)
+    return out
 
 
 def make_ductile(O, n):

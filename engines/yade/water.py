@@ -60,8 +60,9 @@ class Water:
         F, f = self.forces(pos, vel)
         tol = 1e-9 * self.rho_w * self.g * self.V
         changed = np.nonzero(np.abs(F - self.F).max(axis=1) > tol)[0]
-        for i in changed:
-            O.forces.setPermF(int(i), tuple(F[i]))
+        setf = O.forces.setPermF
+        for i, Fi in zip(changed.tolist(), F[changed].tolist()):   # (a list is sent 3x faster than a
+            setf(i, Fi)                                            # tuple of numpy floats, the same bits)
         self.F[changed] = F[changed]
         self.sent += len(changed)
         self.submerged = float((f * self.V).sum())
@@ -76,8 +77,9 @@ class Water:
         self.F = np.array(s["F"])
         self.x_prev = None if s["x_prev"] is None else np.array(s["x_prev"])
         self.t_prev, self.passes, self.sent = s["t_prev"], s["passes"], s["sent"]
-        for i in np.nonzero(np.abs(self.F).sum(axis=1) > 0)[0]:
-            self.O.forces.setPermF(int(i), tuple(self.F[i]))
+        held = np.nonzero(np.abs(self.F).sum(axis=1) > 0)[0]
+        for i, f in zip(held.tolist(), self.F[held].tolist()):
+            self.O.forces.setPermF(i, f)
 
     def report(self):
         return {"level_m": self.level, "rho_w": self.rho_w, "drag_cd": self.cd, "air_drag": self.air,
