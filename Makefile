@@ -66,9 +66,10 @@ test-slow: setup
 # another waits instead of oversubscribing the cores; then the results page.  make figures-serial: the
 # same targets one after another, as before.  make figures writes its own wall time, its slots and the
 # machine's cores to runs/make_figures.json, which the results page and the README's status block report with
-# how many of the figure runs it made (a make figures with nothing stale makes none).
+# how many of the figure runs it made (a make figures with nothing stale makes none).  Fig. 4 comes first: its
+# one run is the longest (~4 min), and started last it would run alone at the end.
 FIGURE_JOBS ?= 2
-FIGURE_PARTS := glen fig5 fig6 fig7 fig3b fig2 fig3a fig4 verification
+FIGURE_PARTS := fig4 glen fig5 fig6 fig7 fig3b fig2 fig3a verification
 figures: | setup
 	mkdir -p $(RUNS) && date +%s > $(RUNS)/.figures_start
 	$(MAKE) creep-k

@@ -316,7 +316,9 @@ class Creep:
             f = ph.shearForce
             fsv.append((f[0], f[2]))
             mby.append(ph.moment_bending[1])
-            strength.append(self._strength(id1, id2, ph))
+            # (read, not cached: a cache must forget every refrozen bond, 1.3 ms a pass on the slope, more
+            # than reading all strengths once per sync)
+            strength.append((ph.normalAdhesion, ph.shearAdhesion, ph.tangensOfFrictionAngle))
         ij = np.array(ids, dtype=np.int64).reshape(-1, 2)
         pos = particle_positions(n)[:, [0, 2]]
         th = self._angles()
