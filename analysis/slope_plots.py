@@ -24,7 +24,8 @@ SWEEP_DIR holds one folder per run (data/slope_anchors.table).  Writes
 
 The figures and the bracket use the sweep proper: its creep runs, unless it holds more
 creep-off runs; the rest (``critical_comparison``) are comparison lines in Fig. 7.
-Only ``only``'s figures are drawn; sweep.json is written every time.  Bad arguments:
+Only ``only``'s figures are drawn; sweep.json is written every time, whole (the Fig. 5 and 6 runs and
+the Fig. 3B fit whichever figures are drawn), so parallel calls agree.  Bad arguments:
 one line naming the parameter, exit 2, before anything is written.
 """
 import json
@@ -295,30 +296,35 @@ def main(argv):
            "critical_comparison": critical_bracket(other) if other else None}
     surging = [r for r in main_runs if r["cls"] == "surging"]
     quiet = [r for r in main_runs if r["cls"] == "quiescent"]
-    if "fig5" in which and (surging or main_runs):
-        r = min(surging or main_runs, key=lambda r: (r["f"], r["seed"]))
-        plot_snapshots(r, os.path.join(figdir, "fig5_surge.png"),
-                       f"Fig. 5: {r['name']} ({r['cls']}), anchored fraction of the lower base {r['f']:g}")
-        out["fig5_run"] = r["name"]
-    if "fig6" in which and (quiet or main_runs):
+    # sweep.json holds every figure's choice and fit whichever figures are drawn: make -j runs one
+    # call per figure, and each writes the whole table (atomically), so the last writer loses nothing
+    if surging or main_runs:
+        r5 = min(surging or main_runs, key=lambda r: (r["f"], r["seed"]))
+        out["fig5_run"] = r5["name"]
+        if "fig5" in which:
+            plot_snapshots(r5, os.path.join(figdir, "fig5_surge.png"),
+                           f"Fig. 5: {r5['name']} ({r5['cls']}), anchored fraction of the lower base {r5['f']:g}")
+    if quiet or main_runs:
         pool = [r for r in quiet if r["f"] < 1] or quiet or main_runs
-        r = max(pool, key=lambda r: (r["f"], -r["seed"]))
-        plot_snapshots(r, os.path.join(figdir, "fig6_quiescent.png"),
-                       f"Fig. 6: {r['name']} ({r['cls']}), anchored fraction of the lower base {r['f']:g}")
-        out["fig6_run"] = r["name"]
+        r6 = max(pool, key=lambda r: (r["f"], -r["seed"]))
+        out["fig6_run"] = r6["name"]
+        if "fig6" in which:
+            plot_snapshots(r6, os.path.join(figdir, "fig6_quiescent.png"),
+                           f"Fig. 6: {r6['name']} ({r6['cls']}), anchored fraction of the lower base {r6['f']:g}")
     if "fig7" in which:
         plot_ke(runs, os.path.join(figdir, "fig7_kinetic_energy.png"))
-    if "fig3b" in which:
-        spec = surge_spectrum(main_runs)
-        if spec is not None:
+    spec = surge_spectrum(main_runs)
+    if spec is not None:
+        if "fig3b" in which:
             plot_spectrum(spec, os.path.join(figdir, "fig3b_surge_fragments.png"))
-            f = spec["fit"]
-            out["fig3b"] = {"runs": spec["runs"], "fragments": int(len(spec["sizes"])), "tau": f.tau,
-                            "tau_err": f.tau_err, "paper_tau": paper.TAU_SURGE, "s_min": spec["s_min"],
-                            "fitted": int(f.n), "singles": spec["singles"]}
+        f = spec["fit"]
+        out["fig3b"] = {"runs": spec["runs"], "fragments": int(len(spec["sizes"])), "tau": f.tau,
+                        "tau_err": f.tau_err, "paper_tau": paper.TAU_SURGE, "s_min": spec["s_min"],
+                        "fitted": int(f.n), "singles": spec["singles"]}
     path = kw["out"] or os.path.join(sweep, "sweep.json")
-    with open(path, "w") as fh:
+    with open(path + f".{os.getpid()}.tmp", "w") as fh:
         json.dump(out, fh, indent=1, default=float)
+    os.replace(path + f".{os.getpid()}.tmp", path)
     print(json.dumps(out["critical"]), file=sys.stderr)
 
 

@@ -231,3 +231,28 @@ def test_slide_classifier_calls_a_block_ground_to_debris_disintegrated():
     assert c["class"] == "disintegrated" and c["t_switch"] == pytest.approx(85.25, abs=0.3), c
     kept = slope_classify.classify_slide(T, 0.7 * gp * T, gp, n_largest=np.full_like(T, 490), n=n)
     assert kept["class"] == "surging"          # a surging block that shed half its mass as debris
+
+
+def test_sweep_table_is_the_same_whichever_figure_is_drawn(scene_runner, tmp_path):
+    """make -j draws Figs. 5, 6, 7 and 3B in parallel calls of analysis/slope_plots.py, each writing
+    sweep.json whole: every call must write the same table, or the last writer drops the others' entries
+    (the results page then lost Fig. 3B's fit)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    sweep = tmp_path / "sweep"
+    for f in ("0.0", "1.0"):
+        r = scene_runner("slope", "Lx=40", "Lz=10", "a=2", "t_end=1.0", "creep=0", "bed_length=200", "anchor_top=10",
+                         f"anchor_fraction={f}", "local_damping=0.1", sub=f"sweep/f{f}")
+        assert r.rc == 0, r.stderr
+    root = Path(__file__).resolve().parent.parent
+    tables = []
+    for fig in ("fig5", "fig6", "fig7", "fig3b"):
+        out = tmp_path / f"{fig}.json"
+        p = subprocess.run([sys.executable, str(root / "analysis" / "slope_plots.py"), str(sweep),
+                            f"figdir={tmp_path / 'figs'}", f"only={fig}", f"out={out}"],
+                           capture_output=True, text=True, cwd=root, timeout=300)
+        assert p.returncode == 0, p.stderr
+        tables.append(json.loads(out.read_text()))
+    assert tables[0]["fig5_run"] == "f0.0" and tables[0]["fig6_run"] == "f1.0"
+    assert all(t == tables[0] for t in tables[1:])
