@@ -248,9 +248,9 @@ $(eval $(call calving_page_study,calving_contacts,contacts,1,))
 
 # make calving-robust: issue 16's robustness table for the one cell that still calves at 20 s (the 6 m bed drop
 # at D = 0.258, eps_c = 1e-4): at a = 0.5 m with the same D, with D from C' at that a (0.81), with C' as a full
-# dashpot, and without the bed drop, and with porosity 0.1, beside the cell itself; three seeds each, one for D from
-# C', two for the dashpot (data/calving_robust.table, ~400 CPU-min: an a = 0.5 m run costs ~22 CPU-min, 15x one at
-# 1 m, ~77 with the dashpot), then report/calving_robust.md and figures/calving_robust_spectra.png.
+# dashpot, and without the bed drop (D = 0.258, and the dashpot for seed 1), and with porosity 0.1, beside the cell
+# itself; three seeds each, one for D from C' (data/calving_robust.table, ~550 CPU-min: an a = 0.5 m run costs ~22
+# CPU-min, 15x one at 1 m, ~75 with the dashpot), then report/calving_robust.md and figures/calving_robust_spectra.png.
 $(eval $(call calving_page_study,calving_robust,robust,2,))
 
 # ---------------------------------------------------------------- 3D calving slab (issue 19)
