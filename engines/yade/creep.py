@@ -362,7 +362,7 @@ class Creep:
     def _refreeze_scan(self):
         """Refreezing between syncs, when it is due (REFREEZE_DT_MAX) but a sync is not: a scan of
         O.interactions for the touching unbonded ice pairs alone, which reads no intact bond's
-        forces (a sync costs ~7x more; a scene with a fast lambda_f, spreading.py's 1/s, would
+        forces (a sync costs ~14x more; a scene with a fast lambda_f, spreading.py's 1/s, would
         otherwise sync at every pass)."""
         t0 = time.perf_counter()
         n = self.n
