@@ -322,9 +322,10 @@ def main(argv):
                         "tau_err": f.tau_err, "paper_tau": paper.TAU_SURGE, "s_min": spec["s_min"],
                         "fitted": int(f.n), "singles": spec["singles"]}
     path = kw["out"] or os.path.join(sweep, "sweep.json")
-    with open(path + f".{os.getpid()}.tmp", "w") as fh:
+    tmp = f"{path}.{os.getpid()}.tmp"          # (one per process: the four calls may write at once)
+    with open(tmp, "w") as fh:
         json.dump(out, fh, indent=1, default=float)
-    os.replace(path + f".{os.getpid()}.tmp", path)
+    os.replace(tmp, path)
     print(json.dumps(out["critical"]), file=sys.stderr)
 
 

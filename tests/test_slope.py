@@ -1,5 +1,8 @@
 """Slope and surge (issue 5): bed friction patches, overburden, run classifier, bad input."""
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -237,9 +240,6 @@ def test_sweep_table_is_the_same_whichever_figure_is_drawn(scene_runner, tmp_pat
     """make -j draws Figs. 5, 6, 7 and 3B in parallel calls of analysis/slope_plots.py, each writing
     sweep.json whole: every call must write the same table, or the last writer drops the others' entries
     (the results page then lost Fig. 3B's fit)."""
-    import subprocess
-    import sys
-    from pathlib import Path
     sweep = tmp_path / "sweep"
     for f in ("0.0", "1.0"):
         r = scene_runner("slope", "Lx=40", "Lz=10", "a=2", "t_end=1.0", "creep=0", "bed_length=200", "anchor_top=10",

@@ -110,9 +110,10 @@ class Creep:
         self.fracture = fracture        # pass: this engine breaks bonds at their strength; law: YADE's fragile bonds
         self.fractured = 0              # bonds this engine broke at their strength
         self._unp = {}                  # (id1, id2) -> unp of every intact bond after the last pass
-        self._strengths = {}            # (id1, id2) -> (normalAdhesion, shearAdhesion, tan friction) of an
-        #                                 intact bond, read once; forgotten when this engine breaks, refreezes,
-        #                                 creates or erases the bond (nothing else changes them in pass mode)
+        self._strengths = {}            # read pass: (id1, id2) -> (normalAdhesion, shearAdhesion, tan friction)
+        #                                 of an intact bond, read once; forgotten when this engine breaks, refreezes,
+        #                                 creates or erases the bond (nothing else changes them in pass mode);
+        #                                 the kinematic pass keeps them in its own arrays and leaves this empty
         self._tri_key, self._tri, self._tri_area0 = None, None, None
         self._tri_ref = {}              # with flips: (p, q, r) sorted -> reference area [m^2] (else a0)
         self.a = a

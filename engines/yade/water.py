@@ -60,9 +60,7 @@ class Water:
         F, f = self.forces(pos, vel)
         tol = 1e-9 * self.rho_w * self.g * self.V
         changed = np.nonzero(np.abs(F - self.F).max(axis=1) > tol)[0]
-        setf = O.forces.setPermF
-        for i, Fi in zip(changed.tolist(), F[changed].tolist()):   # (a list is sent 3x faster than a
-            setf(i, Fi)                                            # tuple of numpy floats, the same bits)
+        self._send(changed, F)
         self.F[changed] = F[changed]
         self.sent += len(changed)
         self.submerged = float((f * self.V).sum())
@@ -77,9 +75,14 @@ class Water:
         self.F = np.array(s["F"])
         self.x_prev = None if s["x_prev"] is None else np.array(s["x_prev"])
         self.t_prev, self.passes, self.sent = s["t_prev"], s["passes"], s["sent"]
-        held = np.nonzero(np.abs(self.F).sum(axis=1) > 0)[0]
-        for i, f in zip(held.tolist(), self.F[held].tolist()):
-            self.O.forces.setPermF(i, f)
+        self._send(np.nonzero(np.abs(self.F).sum(axis=1) > 0)[0], self.F)
+
+    def _send(self, idx, F):
+        """Hand the rows ``idx`` of ``F`` [N] to YADE as the particles' permanent forces (as lists:
+        3x faster than tuples of numpy floats, and the same bits)."""
+        setf = self.O.forces.setPermF
+        for i, Fi in zip(idx.tolist(), F[idx].tolist()):
+            setf(i, Fi)
 
     def report(self):
         return {"level_m": self.level, "rho_w": self.rho_w, "drag_cd": self.cd, "air_drag": self.air,
