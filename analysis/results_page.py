@@ -18,7 +18,9 @@ Reads (a missing study is reported as "not run", never guessed):
   surge-debris exponent of Fig. 3B): classes, critical anchored-fraction bracket, surge speed;
 * ``REPORT/stability.csv`` and ``REPORT/report_*.csv`` (+ ``report_meta.json``) if present;
 * ``REPORT/calving_changes.json`` (``make calving-changes``), ``REPORT/calving_contacts.json``
-  (``make calving-contacts``), ``REPORT/calving_robust.json`` (``make calving-robust``), ``REPORT/weertman_slab.json``
+  (``make calving-contacts``), ``REPORT/calving_robust.json`` (``make calving-robust``),
+  ``REPORT/calving_disorder.json`` (``make calving-disorder``), ``REPORT/calving_strength.json``
+  (``make calving-strength``), ``REPORT/weertman_slab.json``
   (``make weertman``), ``REPORT/spreading_shapes.json`` (``make spreading-shapes``) and
   ``REPORT/surge_study.json`` (``make surge-study``) if present;
 * every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
@@ -548,6 +550,15 @@ CALVING_STUDIES = {
                        "the same D, with D from C' at that a and with C' as a full dashpot, and with porosity 0.1; "
                        "and the paper's geometry (no bed drop) at a = 0.5 m and D = 0.258",
                        "calving, bed drop across a, damping and porosity (`make calving-robust`)"),
+    "calving_disorder": ("Calving with disordered bond strengths (`make calving-disorder`)",
+                         "The calving map's arrest-to-grinding band (the paper's geometry, D = 0.1-0.2) and the 6 m "
+                         "bed-drop cell with every bond's strength scaled by a Weibull factor of mean 1 (modulus m), "
+                         "beside the same cells with equal strengths",
+                         "calving, disordered bond strengths (`make calving-disorder`)"),
+    "calving_strength": ("Calving at the paper's stronger ice, ε_c = 3e-4 (`make calving-strength`)",
+                         "The 6 m bed-drop cells that calve at ε_c = 1e-4 (a = 0.5 m under the C' dashpot and "
+                         "D = 0.258, a = 1 m at D from C'), at ε_c = 3e-4, beside the same cells at 1e-4",
+                         "calving, bed drop at ε_c = 3e-4 (`make calving-strength`)"),
 }
 
 
@@ -586,6 +597,21 @@ def calving_changes(report, name="calving_changes"):
             return f"{extra}{'' if 'bed drop' in change else ', no bed drop'}, {damping}"
         head = [f"{k}: {v[0]}/{v[2]} calve at the end, {v[1]}/{v[2]} grind"
                 for k, v in sorted((label(*c), v) for c, v in per_cell.items())]
+    elif name in ("calving_disorder", "calving_strength"):
+        # per group (strengths, geometry, a, eps_c): each damping's seeds as their class at the end, in letters
+        def label(change, eps):
+            parts = change.split(", ")
+            m = [x.replace("strengths Weibull ", "Weibull ") for x in parts if x.startswith("strengths Weibull")]
+            size = [x for x in parts if x.startswith("a =")] or ["a = 1 m"]
+            e = ("%.0e" % eps).replace("e-0", "e-")
+            return ", ".join((m or ["equal strengths"]) + (["bed drop"] if "bed drop" in change else ["paper geometry"])
+                             + (size if name == "calving_strength" else []) + [f"ε_c {e}"])
+        groups = {}
+        for (change, damping, eps), rs in cells.items():
+            ends = "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in sorted(rs, key=lambda r: r["seed"]))
+            groups.setdefault(label(change, eps), []).append((damping, ends))
+        head = [f"{k}: " + ", ".join(f"{d} {e}" for d, e in sorted(v)) for k, v in sorted(groups.items())]
+        head[0] = "class at the end per seed (A arrest, P partial, C calving, G grinding): " + head[0]
     else:
         head = [best[1]] if best else []
     md = [f"## {title}", "",
@@ -695,13 +721,15 @@ def results(runs, report):
     R = Runs(runs)
     parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
     parts += [stability(report), error_report(report), calving_changes(report), calving_changes(report, "calving_contacts"),
-              calving_changes(report, "calving_robust"),
+              calving_changes(report, "calving_robust"), calving_changes(report, "calving_disorder"),
+              calving_changes(report, "calving_strength"),
               weertman(report), spreading_shapes(report),
               surge_study(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
              "stability (make stability)", "error report (make report)", "calving changes (make calving-changes)",
              "calving contacts (make calving-contacts)", "calving robustness (make calving-robust)",
+             "calving disorder (make calving-disorder)", "calving at eps_c 3e-4 (make calving-strength)",
              "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
     assert len(names) == len(parts), "one name per part of the page"
     revs = {}

@@ -1,0 +1,42 @@
+"""The results page's rows for the calving disorder and eps_c studies (analysis/results_page.py): every
+cell of the study's json, grouped by strengths, geometry and eps_c, each damping's seeds as their class
+at the last snapshot in seed order; a study without its json is left out, never guessed."""
+import json
+
+from analysis import results_page as RP
+
+
+def run(change, damping, eps, seed, last, calving_at_any=False):
+    return {"name": f"{change}-{damping}-{seed}", "change": change, "damping": damping, "eps_c": eps, "seed": seed,
+            "classes": [[0.0, "arrest"], [20.0, last]], "calving_at_any": calving_at_any}
+
+
+def test_disorder_row_lists_each_cell_in_seed_order(tmp_path):
+    runs = [run("strengths Weibull m = 3", "D=0.12", 1e-4, 2, "partial"),
+            run("strengths Weibull m = 3", "D=0.12", 1e-4, 1, "grinding"),
+            run("strengths Weibull m = 3", "D=0.1", 1e-4, 1, "grinding"),
+            run("none (paper)", "D=0.12", 1e-4, 1, "arrest"),
+            run("bed drop 6 m, 10 m deeper, strengths Weibull m = 1.5", "D=0.258 (from C')", 1e-4, 1, "calving", True)]
+    (tmp_path / "calving_disorder.json").write_text(json.dumps({"runs": runs}))
+    md, status = RP.calving_changes(str(tmp_path), "calving_disorder")
+    head = status[0][1].split("; ")
+    assert head[0].startswith("class at the end per seed")
+    assert head[0].endswith("Weibull m = 1.5, bed drop, ε_c 1e-4: D=0.258 (from C') C")
+    assert "Weibull m = 3, paper geometry, ε_c 1e-4: D=0.1 G, D=0.12 GP" in head
+    assert "equal strengths, paper geometry, ε_c 1e-4: D=0.12 A" in head
+    assert status[0][3] == "1 of 5 runs calve at some snapshot"
+    assert "Table: `report/calving_disorder.md`" in md
+
+
+def test_strength_row_names_the_particle_size(tmp_path):
+    runs = [run("bed drop 6 m, 10 m deeper, a = 0.5 m", "dashpot C'=100000", 3e-4, 1, "arrest"),
+            run("bed drop 6 m, 10 m deeper", "D=0.258 (from C')", 3e-4, 1, "partial")]
+    (tmp_path / "calving_strength.json").write_text(json.dumps({"runs": runs}))
+    _, status = RP.calving_changes(str(tmp_path), "calving_strength")
+    head = status[0][1]
+    assert "equal strengths, bed drop, a = 0.5 m, ε_c 3e-4: dashpot C'=100000 A" in head
+    assert "equal strengths, bed drop, a = 1 m, ε_c 3e-4: D=0.258 (from C') P" in head
+
+
+def test_missing_study_is_not_guessed(tmp_path):
+    assert RP.calving_changes(str(tmp_path), "calving_strength") is None
