@@ -227,7 +227,7 @@ $(subst _,-,$(1)): report/$(1).md
 $$(RUNS)/$(1)/.done: $$(call deps,yade_scripts/calving.py engines/run/batch.py) data/$(1).table data/calibration.json | setup
 	-$$(PY) -m engines.run.batch data/$(1).table yade_scripts/calving.py jobs=$$(if $$(jobs),$$(jobs),$(3))
 	touch $$@
-report/$(1).md: $$(RUNS)/$(1)/.done $$(call deps,analysis/calving_changes.py)
+report/$(1).md: $$(RUNS)/$(1)/.done $$(call deps,analysis/calving_changes.py) $$(addsuffix /manifest.json,$(4))
 	$$(PY) analysis/calving_changes.py $$($(1)_RUNS) $(4) page=$(2) out=$$@ fig=$$(FIG)/$(1)_spectra.png > /dev/null
 endef
 
