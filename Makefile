@@ -39,7 +39,7 @@ help:
 	@echo "make calving-changes  the map's arrest cells with a waterline notch or a bed drop under the front (issue 16) -> report/calving_changes.md"
 	@echo "make calving-contacts  the bed-drop cells with contacts softer than the bonds, beside the same runs without and with the dashpot C' (issue 16) -> report/calving_contacts.md"
 	@echo "make calving-disorder the map's band and the bed-drop cell with Weibull-disordered bond strengths (m = 3, 1.5), three seeds (issue 16) -> report/calving_disorder.md"
-	@echo "make calving-strength the calving bed-drop cells at eps_c = 3e-4 (a = 0.5 and 1 m, issue 16) -> report/calving_strength.md"
+	@echo "make calving-strength the calving bed-drop cells at eps_c = 1.5e-4 to 3e-4 (a = 0.5 and 1 m, issue 16) -> report/calving_strength.md"
 	@echo "make calving-robust  the bed-drop cell that calves at 20 s, at a = 0.5 m (local damping, D from C', the dashpot C'), the paper's geometry at a = 0.5 m, and porosity 0.1 (issue 16) -> report/calving_robust.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
@@ -265,9 +265,9 @@ CALVING_DISORDER_REF = $(wildcard $(foreach d,0.1 0.12 0.13 0.15 0.2,$(RUNS)/cal
   $(RUNS)/calving_map/paper_D0.1_e3e-4_s0.35_seed* $(RUNS)/calving_robust/D0.258_drop6_a1_seed*)
 $(eval $(call calving_page_study,calving_disorder,disorder,2,$$(CALVING_DISORDER_REF)))
 
-# make calving-strength: issue 16's calving cells (the 6 m bed drop at the paper's start) at eps_c = 3e-4, the
-# other end of the paper's range: a = 0.5 m under C' as a full dashpot and under D = 0.258 (seed 1 each, for their
-# cost), a = 1 m at D from C' (seeds 1-3): data/calving_strength.table, then report/calving_strength.md and
+# make calving-strength: issue 16's calving cells (the 6 m bed drop at the paper's start) across the paper's eps_c
+# range: at 3e-4, a = 0.5 m under C' as a full dashpot and under D = 0.258 (seed 1 each, for their cost), and
+# a = 1 m at D from C' at 1.5e-4, 2e-4 and 3e-4 (seeds 1-3): data/calving_strength.table, then report/calving_strength.md and
 # figures/calving_strength_spectra.png, with the eps_c = 1e-4 runs of the same cells from make calving-robust
 # beside them where those have been made.
 CALVING_STRENGTH_REF = $(wildcard $(RUNS)/calving_robust/D0.258_drop6_a1_seed* $(RUNS)/calving_robust/D0.258_drop6_a0.5_seed1 \

@@ -555,10 +555,11 @@ CALVING_STUDIES = {
                          "bed-drop cell with every bond's strength scaled by a Weibull factor of mean 1 (modulus m), "
                          "beside the same cells with equal strengths",
                          "calving, disordered bond strengths (`make calving-disorder`)"),
-    "calving_strength": ("Calving at the paper's stronger ice, ε_c = 3e-4 (`make calving-strength`)",
+    "calving_strength": ("Calving across the paper's failure strain (`make calving-strength`)",
                          "The 6 m bed-drop cells that calve at ε_c = 1e-4 (a = 0.5 m under the C' dashpot and "
-                         "D = 0.258, a = 1 m at D from C'), at ε_c = 3e-4, beside the same cells at 1e-4",
-                         "calving, bed drop at ε_c = 3e-4 (`make calving-strength`)"),
+                         "D = 0.258 at ε_c = 3e-4, a = 1 m at D from C' at 1.5e-4, 2e-4 and 3e-4), beside the same "
+                         "cells at 1e-4",
+                         "calving, bed drop at ε_c 1.5e-4 to 3e-4 (`make calving-strength`)"),
 }
 
 
@@ -729,7 +730,7 @@ def results(runs, report):
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
              "stability (make stability)", "error report (make report)", "calving changes (make calving-changes)",
              "calving contacts (make calving-contacts)", "calving robustness (make calving-robust)",
-             "calving disorder (make calving-disorder)", "calving at eps_c 3e-4 (make calving-strength)",
+             "calving disorder (make calving-disorder)", "calving across eps_c (make calving-strength)",
              "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
     assert len(names) == len(parts), "one name per part of the page"
     revs = {}
