@@ -563,6 +563,12 @@ CALVING_STUDIES = {
 }
 
 
+def eps_text(eps):
+    """A failure strain in the tables' own notation: 1e-4, 1.5e-4."""
+    m, x = f"{eps:.3e}".split("e")
+    return f"{m.rstrip('0').rstrip('.')}e{int(x)}"
+
+
 def calving_changes(report, name="calving_changes"):
     """The section and status row of a calving study's page (``name``.json: calving_changes.py's runs)."""
     doc = read_json(os.path.join(report, name + ".json")) if report else None
@@ -577,7 +583,7 @@ def calving_changes(report, name="calving_changes"):
         n = sum(1 for r in rs if r["calving_at_any"])
         late = sum(1 for r in rs if r["classes"] and r["classes"][-1][1] == "calving")
         grind = sum(1 for r in rs if r["classes"] and r["classes"][-1][1] == "grinding")
-        e = ("%.0e" % eps).replace("e-0", "e-")
+        e = eps_text(eps)
         lines.append(f"- {change}, {damping}, ε_c = {e}: {n} of {len(rs)} seeds calve at some snapshot, "
                      f"{late} still at the end, {grind} grind.")
         if change != "none (paper)" and n and (best is None or (late, n) > best[0]):
@@ -604,7 +610,7 @@ def calving_changes(report, name="calving_changes"):
             parts = change.split(", ")
             m = [x.replace("strengths Weibull ", "Weibull ") for x in parts if x.startswith("strengths Weibull")]
             size = [x for x in parts if x.startswith("a =")] or ["a = 1 m"]
-            e = ("%.0e" % eps).replace("e-0", "e-")
+            e = eps_text(eps)
             return ", ".join((m or ["equal strengths"]) + (["bed drop"] if "bed drop" in change else ["paper geometry"])
                              + (size if name == "calving_strength" else []) + [f"ε_c {e}"])
         groups = {}
