@@ -88,8 +88,11 @@ def main(argv):
                 peak = (u, O.time, kind)
     print(f"calving {' '.join(f'{k}={v}' for k, v in words.items())}: {n_ice} particles, eps_c {eps_c:g}, "
           f"scan every {every} steps to t = {O.time:.3g} s; intact ice bonds {bonds0} -> {bonds}")
-    print(f"peak utilisation {peak[0]:.3f} ({peak[2]}) at t = {peak[1]:.3g} s: the block cracks below "
-          f"eps_c = {peak[0] * eps_c:.3g} or more (the sampled peak is a lower bound of the true one)")
+    if bonds < bonds0:      # the run is no longer the elastic one: only "it cracks at this eps_c" holds
+        print(f"{bonds0 - bonds} bonds broke: the block cracks at eps_c = {eps_c:g}; no threshold from this run")
+    else:
+        print(f"peak utilisation {peak[0]:.3f} ({peak[2]}) at t = {peak[1]:.3g} s: the block cracks below "
+              f"eps_c = {peak[0] * eps_c:.3g} or more (the sampled peak is a lower bound of the true one)")
     print("largest utilisation per second: " + ", ".join(f"{s}-{s + 1} s {v:.3f}" for s, v in sorted(per_second.items())))
     return 0
 
