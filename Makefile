@@ -267,7 +267,8 @@ $(eval $(call calving_page_study,calving_disorder,disorder,2,$$(CALVING_DISORDER
 
 # make calving-strength: issue 16's calving cells (the 6 m bed drop at the paper's start) across the paper's eps_c
 # range: at 3e-4, a = 0.5 m under C' as a full dashpot and under D = 0.258 (seed 1 each, for their cost), and
-# a = 1 m at D from C' at 1.5e-4, 2e-4 and 3e-4 (seeds 1-3): data/calving_strength.table, then report/calving_strength.md and
+# a = 1 m at D from C' at 1.5e-4, 2e-4 and 3e-4 (seeds 1-3), and the paper's geometry in 10 m of water at 2e-4 (seeds
+# 1-3): data/calving_strength.table, then report/calving_strength.md and
 # figures/calving_strength_spectra.png, with the eps_c = 1e-4 runs of the same cells from make calving-robust
 # beside them where those have been made.
 CALVING_STRENGTH_REF = $(wildcard $(RUNS)/calving_robust/D0.258_drop6_a1_seed* $(RUNS)/calving_robust/D0.258_drop6_a0.5_seed1 \

@@ -10,7 +10,7 @@ cells of data/calving_map.table) may be given as the reference.  Each complete r
 classified by analysis/calving_outcome.py (the same classes, thresholds, Eq. 2 fits and
 timings as the outcome map); this page adds the change of each run (``notch_depth`` x
 ``notch_height``, ``bed_drop_x`` / ``bed_drop_depth``, ``contact_stiffness``, ``a`` other than 1 m, ``porosity``
-other than 0.01, ``strength_weibull``), the per-cell seed counts, and the
+other than 0.01, ``strength_weibull``, ``water_level`` other than 20 m), the per-cell seed counts, and the
 fragment-size spectrum n(s) (fragments per size bin, bins doubling from s = 1) at the snapshot
 with the most berg mass (the last one where no snapshot has a berg) of every run that was
 classified calving or partial at any snapshot; ``fig`` plots those spectra (fragments per unit
@@ -94,7 +94,8 @@ INTRO = {
                  "ε_c = 1e-4 from `data/calving_robust.table` where they exist (every one of them is on "
                  "report/calving_robust.md). The paper gives ε_c anywhere in (1-5)e-4; the cells are the ones that "
                  "calve at 1e-4: a = 0.5 m under the paper's C′ = 1e5 N s/m as a full dashpot and under the local "
-                 "damping D = 0.258 at ε_c = 3e-4, and a = 1 m at D from C′ (0.258) at ε_c = 1.5e-4, 2e-4 and 3e-4."),
+                 "damping D = 0.258 at ε_c = 3e-4, and a = 1 m at D from C′ (0.258) at ε_c = 1.5e-4, 2e-4 and 3e-4; "
+                 "and the paper's geometry without the bed drop in 10 m of water instead of 20 m at ε_c = 2e-4."),
 }
 
 
@@ -111,6 +112,8 @@ def change_text(p):
         parts.append(f"a = {p['a']:g} m")
     if float(p.get("porosity", 0.01) or 0.0) != 0.01:
         parts.append(f"porosity {p['porosity']:g}")
+    if p.get("water_level") is not None and float(p["water_level"]) != 20.0:
+        parts.append(f"water {float(p['water_level']):g} m deep")
     if float(p.get("strength_weibull", 0.0) or 0.0) > 0:
         parts.append(f"strengths Weibull m = {p['strength_weibull']:g}")
     return ", ".join(parts) if parts else "none (paper)"

@@ -558,8 +558,8 @@ CALVING_STUDIES = {
     "calving_strength": ("Calving across the paper's failure strain (`make calving-strength`)",
                          "The 6 m bed-drop cells that calve at ε_c = 1e-4 (a = 0.5 m under the C' dashpot and "
                          "D = 0.258 at ε_c = 3e-4, a = 1 m at D from C' at 1.5e-4, 2e-4 and 3e-4), beside the same "
-                         "cells at 1e-4",
-                         "calving, bed drop at ε_c 1.5e-4 to 3e-4 (`make calving-strength`)"),
+                         "cells at 1e-4, and the paper's geometry in 10 m of water at 2e-4",
+                         "calving across ε_c 1.5e-4 to 3e-4 (`make calving-strength`)"),
 }
 
 
@@ -611,8 +611,9 @@ def calving_changes(report, name="calving_changes"):
             m = [x.replace("strengths Weibull ", "Weibull ") for x in parts if x.startswith("strengths Weibull")]
             size = [x for x in parts if x.startswith("a =")] or ["a = 1 m"]
             e = eps_text(eps)
+            water = [x for x in parts if x.startswith("water")]
             return ", ".join((m or ["equal strengths"]) + (["bed drop"] if "bed drop" in change else ["paper geometry"])
-                             + (size if name == "calving_strength" else []) + [f"ε_c {e}"])
+                             + water + (size if name == "calving_strength" else []) + [f"ε_c {e}"])
         groups = {}
         for (change, damping, eps), rs in cells.items():
             ends = "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in sorted(rs, key=lambda r: r["seed"]))

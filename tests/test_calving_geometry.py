@@ -155,5 +155,7 @@ def test_changes_page_bins_and_names():
     assert cc.change_text({"bed_drop_x": 6.0, "bed_drop_depth": 10.0, "a": 0.5, "porosity": 0.1}) == \
         "bed drop 6 m, 10 m deeper, a = 0.5 m, porosity 0.1"
     assert cc.change_text({"strength_weibull": 0.0}) == "none (paper)"
+    assert cc.change_text({"water_level": 20.0}) == "none (paper)"
+    assert cc.change_text({"water_level": 10.0}) == "water 10 m deep"
     assert cc.change_text({"bed_drop_x": 6.0, "bed_drop_depth": 10.0, "strength_weibull": 1.5}) == \
         "bed drop 6 m, 10 m deeper, strengths Weibull m = 1.5"

@@ -32,12 +32,14 @@ def test_strength_row_names_the_particle_size(tmp_path):
     runs = [run("bed drop 6 m, 10 m deeper, a = 0.5 m", "dashpot C'=100000", 3e-4, 1, "arrest"),
             run("bed drop 6 m, 10 m deeper", "D=0.258 (from C')", 3e-4, 1, "partial"),
             run("bed drop 6 m, 10 m deeper", "D=0.258 (from C')", 1.5e-4, 1, "arrest"),
-            run("bed drop 6 m, 10 m deeper", "D=0.258 (from C')", 1e-4, 1, "calving", True)]
+            run("bed drop 6 m, 10 m deeper", "D=0.258 (from C')", 1e-4, 1, "calving", True),
+            run("water 10 m deep", "D=0.258 (from C')", 2e-4, 2, "partial")]
     (tmp_path / "calving_strength.json").write_text(json.dumps({"runs": runs}))
     _, status = RP.calving_changes(str(tmp_path), "calving_strength")
     head = status[0][1]
     assert "equal strengths, bed drop, a = 0.5 m, ε_c 3e-4: dashpot C'=100000 A" in head
     assert "equal strengths, bed drop, a = 1 m, ε_c 3e-4: D=0.258 (from C') P" in head
+    assert "equal strengths, paper geometry, water 10 m deep, a = 1 m, ε_c 2e-4: D=0.258 (from C') P" in head
     # 1.5e-4 is its own cell, not rounded into 1e-4 or 2e-4
     assert "a = 1 m, ε_c 1.5e-4: D=0.258 (from C') A;" in head
     assert "a = 1 m, ε_c 1e-4: D=0.258 (from C') C;" in head
