@@ -25,8 +25,12 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 from engines.run.launch import load_scene  # noqa: E402
+from engines.run.params import Param, ParamError, fail, parse  # noqa: E402
 from engines.yade import env as yade_env  # noqa: E402
 from yade_scripts.studies import bench  # noqa: E402
+
+
+TABLE = {"every": Param("every", int, 200, "steps", "steps between two scans of the bonds", "choice", lo=1, hi=10 ** 7)}
 
 
 def utilisation(O, n_ice):
@@ -58,27 +62,22 @@ def utilisation(O, n_ice):
 
 
 def main(argv):
-    words, every = {}, 200
-    for w in argv:
-        k, _, v = w.partition("=")
-        if not _:
-            print(__doc__.split("\n\n")[1], file=sys.stderr)
-            return 2
-        if k == "every":
-            every = int(v)
-        else:
-            words[k] = v
+    own = [w for w in argv if w.partition("=")[0] in TABLE or "=" not in w]
+    words = [w for w in argv if w not in own]      # the scene's own words, checked by the scene's parser
     yade_env.load(1)
     mod = load_scene("calving")
     with tempfile.TemporaryDirectory() as tmp:
-        sim, run, _ = bench.build(mod, "calving", [f"{k}={v}" for k, v in words.items()], os.path.join(tmp, "r"))
+        try:
+            every = parse(TABLE, own)[0]["every"]
+            sim, run, _ = bench.build(mod, "calving", words, os.path.join(tmp, "r"))
+        except ParamError as e:
+            fail(e)
         O = sim.O
         n_ice = sim.setup.packing.n
         t_end = run.p["t_end"]
         eps_c = run.p["eps_c"]
-        peak, per_second = (0.0, 0.0, "-"), {}
-        u, kind, bonds0 = utilisation(O, n_ice)
-        bonds = bonds0
+        u, kind, bonds0 = utilisation(O, n_ice)         # a prestressed start is loaded at t = 0 already
+        peak, per_second, bonds = (u, O.time, kind), {int(O.time): u}, bonds0
         while O.time < t_end:
             O.run(every, True)
             u, kind, bonds = utilisation(O, n_ice)
@@ -86,7 +85,7 @@ def main(argv):
             per_second[sec] = max(per_second.get(sec, 0.0), u)
             if u > peak[0]:
                 peak = (u, O.time, kind)
-    print(f"calving {' '.join(f'{k}={v}' for k, v in words.items())}: {n_ice} particles, eps_c {eps_c:g}, "
+    print(f"calving {' '.join(words)}: {n_ice} particles, eps_c {eps_c:g}, "
           f"scan every {every} steps to t = {O.time:.3g} s; intact ice bonds {bonds0} -> {bonds}")
     if bonds < bonds0:      # the run is no longer the elastic one: only "it cracks at this eps_c" holds
         print(f"{bonds0 - bonds} bonds broke: the block cracks at eps_c = {eps_c:g}; no threshold from this run")
