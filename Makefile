@@ -39,7 +39,7 @@ help:
 	@echo "make calving-changes  the map's arrest cells with a waterline notch or a bed drop under the front (issue 16) -> report/calving_changes.md"
 	@echo "make calving-contacts  the bed-drop cells with contacts softer than the bonds, beside the same runs without and with the dashpot C' (issue 16) -> report/calving_contacts.md"
 	@echo "make calving-disorder the map's band and the bed-drop cell with Weibull-disordered bond strengths (m = 3, 1.5), three seeds (issue 16) -> report/calving_disorder.md"
-	@echo "make calving-strength the calving bed-drop cells at eps_c = 1.5e-4 to 3e-4 (a = 0.5 and 1 m, issue 16) -> report/calving_strength.md"
+	@echo "make calving-strength the calving bed-drop cells at eps_c = 1.5e-4 to 3e-4 (a = 0.5 and 1 m) and the paper geometry in 10 m of water (issue 16) -> report/calving_strength.md"
 	@echo "make calving-robust  the bed-drop cell that calves at 20 s, at a = 0.5 m (local damping, D from C', the dashpot C'), the paper's geometry at a = 0.5 m, and porosity 0.1 (issue 16) -> report/calving_robust.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
@@ -258,7 +258,7 @@ $(eval $(call calving_page_study,calving_robust,robust,2,))
 # make calving-disorder: issue 16's map against disordered bond strengths (yade_scripts/calving.py strength_weibull:
 # Weibull m = 3 and 1.5, mean 1) at the paper's start and geometry across the map's arrest-to-grinding band
 # (D = 0.1-0.2, eps_c = 1e-4, and 3e-4 for m = 1.5) and on the 6 m bed drop at D from C', three seeds each
-# (data/calving_disorder.table, 42 runs, ~55 CPU-min), then report/calving_disorder.md and
+# (data/calving_disorder.table, 42 runs, ~50 CPU-min), then report/calving_disorder.md and
 # figures/calving_disorder_spectra.png, with the equal-strength runs of the same cells from make calving-map and
 # make calving-robust beside them where those have been made.
 CALVING_DISORDER_REF = $(wildcard $(foreach d,0.1 0.12 0.13 0.15 0.2,$(RUNS)/calving_map/paper_D$(d)_e1e-4_s0.35_seed*) \
