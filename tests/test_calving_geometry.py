@@ -1,10 +1,14 @@
-"""The calving scene's changes to the paper's geometry (issue 16): the waterline notch and
-the bed drop.
+"""The calving scene's changes to the paper's geometry (issue 16): the waterline notch, the
+bed drop and the surface crevasse.
 
 Checks against numbers from outside the code: the particles a notch removes are the notch's
 area over the area a particle stands for (a^2 sqrt(3)/2 on the triangular lattice) to within
 one row of particles; they sit at the water level in the front face; the bonds left are the
-touching pairs of the particles left (distance a on the lattice); the default block is the
+touching pairs of the particles left (distance a on the lattice); a crevasse through the whole
+height splits the bond graph into exactly the particles on either side of its plane, and one of
+depth d cuts the bonds of the d / (a sqrt(3)/2) rows above its tip (two a row on the triangular
+lattice: a vertical line crosses one horizontal bond in each row and one diagonal of the zigzag
+between two rows); the default block is the
 paper's 30 x 34 lattice; bad values stop with exit status 2 and one line naming the parameter.
 """
 import json
@@ -81,10 +85,38 @@ def _calving():
     return m
 
 
+def test_crevasse_through_the_block_splits_it_at_its_plane():
+    from engines.model.graph import components
+    pk = block()
+    cut = front.crevasse_mask(pk.pos, pk.bonds, A, 8.0, 100.0)
+    _, comps = components(pk.n, pk.bonds[~cut])
+    xc = front.front_face(pk.pos, A) - 8.0
+    sizes = sorted(int(c) for c in comps)
+    assert sizes == sorted([int((pk.pos[:, 0] < xc).sum()), int((pk.pos[:, 0] >= xc).sum())])
+
+
+@pytest.mark.parametrize("x_behind,depth", [(8.0, 10.0), (5.0, 15.0), (12.3, 4.0)])
+def test_crevasse_cuts_two_bonds_a_row_above_its_tip(x_behind, depth):
+    from engines.model.graph import components
+    pk = block()
+    cut = front.crevasse_mask(pk.pos, pk.bonds, A, x_behind, depth)
+    rows = depth / (A * math.sqrt(3.0) / 2.0)
+    assert abs(int(cut.sum()) - 2 * rows) <= 2, (int(cut.sum()), rows)
+    b = pk.bonds[cut]
+    xc = front.front_face(pk.pos, A) - x_behind
+    assert np.all(np.minimum(pk.pos[b[:, 0], 0], pk.pos[b[:, 1], 0]) < xc)
+    assert np.all(np.maximum(pk.pos[b[:, 0], 0], pk.pos[b[:, 1], 0]) >= xc)
+    assert len(components(pk.n, pk.bonds[~cut])[1]) == 1         # a crevasse short of the bed: one block
+    assert not front.crevasse_mask(pk.pos, pk.bonds, A, 0.0, depth).any()
+
+
 @pytest.mark.parametrize("word,name", [("notch_depth=-1", "notch_depth"), ("notch_depth=30", "notch_depth"),
                                        ("notch_height=0", "notch_height"), ("bed_drop_x=-2", "bed_drop_x"),
                                        ("bed_drop_x=30", "bed_drop_x"), ("bed_drop_depth=0", "bed_drop_depth"),
-                                       ("bed_drop_x=5 floor=none", "bed_drop_x")])
+                                       ("bed_drop_x=5 floor=none", "bed_drop_x"),
+                                       ("crevasse_x=30", "crevasse_x"), ("crevasse_x=-1", "crevasse_x"),
+                                       ("crevasse_x=8 crevasse_depth=30", "crevasse_depth"),
+                                       ("crevasse_depth=0", "crevasse_depth")])
 def test_bad_geometry_names_the_parameter(word, name):
     from engines.run.params import ParamError, parse
     m = _calving()
@@ -136,6 +168,11 @@ def test_bed_drop_floor_in_yade(tmp_path):
     pk = block()
     sub = lattice.subset(pk, ~front.notch_mask(pk.pos, A, 20.0, 6.0, 4.0))
     assert info["particles"] == sub.n and info["bonds_initial"] == len(sub.bonds)
+    r = run_scene("calving", tmp_path / "crevasse", "crevasse_x=8", "crevasse_depth=10", "t_end=0.02",
+                  "snapshots=[0]", "porosity=0")
+    assert r.rc == 0, r.stderr[-2000:]
+    info = json.load(open(tmp_path / "crevasse" / "manifest.json"))["info"]
+    assert info["bonds_initial"] == len(pk.bonds) - int(front.crevasse_mask(pk.pos, pk.bonds, A, 8.0, 10.0).sum())
 
 
 def test_changes_page_bins_and_names():

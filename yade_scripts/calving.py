@@ -20,7 +20,8 @@ Changes to the paper's geometry (issue 16; the defaults leave the block as the p
 draws it): ``notch_depth`` x ``notch_height`` cuts a waterline notch into the front
 (+x) face before bonding (melt undercut, engines/model/front.py); ``bed_drop_x`` ends
 the floor that far behind the front face and continues it ``bed_drop_depth`` lower
-(engines/yade/bed_drop.py).
+(engines/yade/bed_drop.py); ``crevasse_x`` cuts the bonds across a vertical surface crevasse
+that far behind the front, ``crevasse_depth`` deep (engines/model/front.py).
 """
 import os
 import sys
@@ -35,7 +36,7 @@ from engines.yade import bed_drop, contacts, dashpot, fracture_start, water  # n
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.WATER
                       + ["early_time", "fracture_start", "notch_depth", "notch_height", "bed_drop_x",
-                         "bed_drop_depth", "contact_stiffness"],
+                         "bed_drop_depth", "crevasse_x", "crevasse_depth", "contact_stiffness"],
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
                       damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
                       prestress="cryostatic", water_level=20.0,
@@ -48,6 +49,11 @@ def check(vals):
         raise ParamError("notch_depth", f"must be below the block length Lx = {vals['Lx']:g} m")
     if vals["bed_drop_x"] >= vals["Lx"]:
         raise ParamError("bed_drop_x", f"must be below the block length Lx = {vals['Lx']:g} m")
+    if vals["crevasse_x"] >= vals["Lx"]:
+        raise ParamError("crevasse_x", f"must be below the block length Lx = {vals['Lx']:g} m")
+    if vals["crevasse_x"] > 0 and vals["crevasse_depth"] >= vals["Lz"]:
+        raise ParamError("crevasse_depth", f"must be below the block height Lz = {vals['Lz']:g} m (a deeper cut "
+                         "splits the block)")
     if vals["bed_drop_x"] > 0 and vals["floor"] == "none":
         raise ParamError("bed_drop_x", "needs a floor (floor=none has none to drop)")
 

@@ -34,8 +34,9 @@ TABLE = {"every": Param("every", int, 200, "steps", "steps between two scans of 
 
 
 def utilisation(O, n_ice):
-    """(largest utilisation, 'tension' or 'shear', intact ice bonds) over the intact bonds now."""
-    best, kind, bonds = 0.0, "-", 0
+    """(largest utilisation, 'tension' or 'shear' at (x, z) of its bond's midpoint [m], intact ice bonds) over
+    the intact bonds now."""
+    best, kind, bonds, where = 0.0, "-", 0, None
     for i in O.interactions:
         if not i.isReal or i.id1 >= n_ice or i.id2 >= n_ice:
             continue
@@ -55,9 +56,12 @@ def utilisation(O, n_ice):
         fric = 0.0 if ph.cohesionDisablesFriction else fn * ph.tangensOfFrictionAngle
         us = (fs - fric) / ph.shearAdhesion if ph.shearAdhesion > 0 else 0.0
         if ut > best:
-            best, kind = ut, "tension"
+            best, kind, where = ut, "tension", i
         if us > best:
-            best, kind = us, "shear"
+            best, kind, where = us, "shear", i
+    if where is not None:
+        p1, p2 = O.bodies[where.id1].state.pos, O.bodies[where.id2].state.pos
+        kind += f" at x = {0.5 * (p1[0] + p2[0]):.1f} m, z = {0.5 * (p1[2] + p2[2]):.1f} m"
     return best, kind, bonds
 
 

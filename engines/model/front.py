@@ -11,6 +11,11 @@ The front is the block's +x face (``front_face``: the rows' outermost centres + 
 * Bed drop: the floor under the block ends ``drop_x`` behind the face; from there on
   (+x) it lies ``drop_z`` lower, so the front ``drop_x`` of the block stands over
   deeper water, held only by its bonds to the grounded part and its buoyancy.
+* Surface crevasse: a vertical crack ``x_behind`` behind the face, open from the top
+  surface down to ``depth``: every bond that crosses the plane x = face - x_behind with
+  its midpoint less than ``depth`` below the top surface (the highest centre + a/2) is
+  cut before t = 0.  The particles stay (a crack of zero width: its faces touch and
+  slide by friction), so the crack tip is as sharp as the lattice allows.
 """
 import numpy as np
 
@@ -48,3 +53,21 @@ def step_floor(x_lo, x_hi, x_step, z_top, drop_z):
     if not x_lo < x_step < x_hi:
         return [(x_lo, x_hi, z_top if x_step >= x_hi else z_top - drop_z)]
     return [(x_lo, x_step, z_top), (x_step, x_hi, z_top - drop_z)]
+
+
+def crevasse_mask(pos, bonds, a, x_behind, depth):
+    """Boolean mask over ``bonds`` ((M, 2) particle index pairs) of the bonds the surface
+    crevasse cuts (True = cut).
+
+    pos: (N, 3) centres [m]; x_behind: the crack's distance behind the front face [m];
+    depth: its depth below the top surface [m].  x_behind or depth 0: nothing is cut."""
+    pos = np.asarray(pos, float)
+    bonds = np.asarray(bonds, np.int64).reshape(-1, 2)
+    if x_behind <= 0 or depth <= 0 or not len(bonds):
+        return np.zeros(len(bonds), bool)
+    xc = front_face(pos, a) - x_behind
+    top = float(pos[:, 2].max()) + 0.5 * a
+    xi, xj = pos[bonds[:, 0], 0], pos[bonds[:, 1], 0]
+    crosses = (np.minimum(xi, xj) < xc) & (np.maximum(xi, xj) >= xc)
+    zmid = 0.5 * (pos[bonds[:, 0], 2] + pos[bonds[:, 1], 2])
+    return crosses & (zmid > top - depth)

@@ -346,6 +346,12 @@ P("bed_drop_x", float, 0.0, "m", "calving: the floor under the block ends this f
   lo=0, hi=1e4)
 P("bed_drop_depth", float, 10.0, "m", "calving: how much lower the floor lies in front of the bed drop",
   "choice (issue 16)", lo=0, lo_open=True, hi=1e4)
+P("crevasse_x", float, 0.0, "m", "calving: distance behind the front (+x) face of a vertical surface crevasse: the "
+  "bonds crossing that plane less than crevasse_depth below the top are cut before t = 0, the particles stay "
+  "(engines/model/front.py; 0 = no crevasse)", "choice (issue 16: crevasse-depth calving, Benn et al. 2007a, "
+  "Nick et al. 2010, paper Sect. 1)", lo=0, hi=1e4)
+P("crevasse_depth", float, 10.0, "m", "calving: depth of the surface crevasse below the block's top surface",
+  "choice (issue 16)", lo=0, lo_open=True, hi=1e4)
 P("contact_stiffness", float, 1.0, "-", "calving: stiffness of the contacts made after bonding (between particles "
   "not bonded to each other, and after a broken bond has opened) as a fraction of the bond stiffness; the floor's "
   "springs stay floor_kn, floor_ks (engines/yade/contacts.py; 1 = contacts as stiff as the bonds)",

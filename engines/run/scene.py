@@ -121,7 +121,7 @@ class Sim:
         self.O = O
         self.h = block.build(O, self.setup.packing, self.setup.micro, self.vals, self.setup.damping)
         nb = block.bond(O, self.h, self.setup.packing, self.vals["porosity"], self.vals["seed"],
-                      self.vals["strength_weibull"])
+                        self.vals["strength_weibull"], cut=self.setup.cut_bonds)
         v = self.vals
         if v.get("prestress", "none") == "cryostatic":
             water = has_water(v)

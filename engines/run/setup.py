@@ -38,6 +38,10 @@ class Setup:
             cut = front.notch_mask(self.packing.pos, vals["a"], vals["water_level"], vals["notch_depth"],
                                    vals["notch_height"])
             self.packing = lattice.subset(self.packing, ~cut)
+        # bonds cut before t = 0 by a surface crevasse (calving), as (i, j) pairs
+        self.cut_bonds = self.packing.bonds[front.crevasse_mask(self.packing.pos, self.packing.bonds, vals["a"],
+                                                                vals.get("crevasse_x", 0.0),
+                                                                vals.get("crevasse_depth", 0.0))]
         self.micro = material.micro_params(vals["E"], vals["rho"] * vals.get("mass_scale", 1.0), vals["a"], vals["eps_c"], vals["dim"],
                                            vals["shear_ratio"], vals["alpha_kr"], vals["shear_strength_ratio"],
                                            jitter=jit)

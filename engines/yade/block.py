@@ -95,13 +95,14 @@ def build(O, packing, micro, vals, damping):
             "iloop": iloop}
 
 
-def bond(O, scene, packing, porosity=0.0, seed=0, weibull=0.0):
+def bond(O, scene, packing, porosity=0.0, seed=0, weibull=0.0, cut=()):
     """Freeze the block: one step of zero length creates a bond on every touching
     pair, then every bond is put at rest (``unp`` = current overlap) and new
     contacts stop bonding.  (The integrator stays on for that step: switching it
     off with ``dead`` leaves the bonding step's forces in YADE's force container
     for the next step -- measured on 2023.02a.)  A fraction ``porosity`` of the bonds
-    is then broken at random (seeded).  Returns the number of intact bonds."""
+    is then broken at random (seeded), and the (i, j) pairs in ``cut`` (a pre-cut crack)
+    are broken too.  Returns the number of intact bonds."""
     ip2 = scene["ip2"]
     dt = O.dt
     O.dt = 0.0
@@ -129,14 +130,18 @@ def bond(O, scene, packing, porosity=0.0, seed=0, weibull=0.0):
             ph = O.interactions[a, b].phys
             ph.normalAdhesion *= float(f)
             ph.shearAdhesion *= float(f)
+    kill = np.zeros(len(order), bool)
     if porosity > 0:
         rng = np.random.default_rng(seed)
         kill = rng.random(len(order)) < porosity
-        for (a, b), k in zip(order, kill):
-            if k:
-                break_bond(O.interactions[a, b])
-        return int((~kill).sum())
-    return len(pairs)
+    cut = {(min(int(a), int(b)), max(int(a), int(b))) for a, b in cut}
+    if not cut <= got:
+        raise RuntimeError(f"{len(cut - got)} of the pairs to cut are not bonded")
+    kill |= np.array([p in cut for p in order], bool)
+    for (a, b), k in zip(order, kill):
+        if k:
+            break_bond(O.interactions[a, b])
+    return int((~kill).sum())
 
 
 def particle_positions(n):
