@@ -40,6 +40,7 @@ help:
 	@echo "make calving-contacts  the bed-drop cells with contacts softer than the bonds, beside the same runs without and with the dashpot C' (issue 16) -> report/calving_contacts.md"
 	@echo "make calving-disorder the map's band and the bed-drop cell with Weibull-disordered bond strengths (m = 3, 1.5), three seeds (issue 16) -> report/calving_disorder.md"
 	@echo "make calving-strength the calving bed-drop cells at eps_c = 1.5e-4 to 3e-4 (a = 0.5 and 1 m) and the paper geometry in 10 m of water (issue 16) -> report/calving_strength.md"
+	@echo "make calving-overhang the bed drop lengthened to a 12-18 m overhang at eps_c = 2e-4 to 5e-4, settled and at a = 0.5 m too (issue 16) -> report/calving_overhang.md"
 	@echo "make calving-robust  the bed-drop cell that calves at 20 s, at a = 0.5 m (local damping, D from C', the dashpot C'), the paper's geometry at a = 0.5 m, and porosity 0.1 (issue 16) -> report/calving_robust.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
@@ -274,6 +275,14 @@ $(eval $(call calving_page_study,calving_disorder,disorder,2,$$(CALVING_DISORDER
 CALVING_STRENGTH_REF = $(wildcard $(RUNS)/calving_robust/D0.258_drop6_a1_seed* $(RUNS)/calving_robust/D0.258_drop6_a0.5_seed1 \
   $(RUNS)/calving_robust/dashpot_full_drop6_a0.5_seed1)
 $(eval $(call calving_page_study,calving_strength,strength,2,$$(CALVING_STRENGTH_REF)))
+
+# make calving-overhang: issue 16's bed drop lengthened at the paper's eps_c (the one change the bond-utilisation scan,
+# docs/experiments/calving_bond_utilisation.py, found loading the block past 3e-4): overhangs of 12, 15 and 18 m at
+# eps_c = 3e-4, 15 m at 2e-4 and 5e-4, 15 m at 3e-4 settled first (fracture from 10 s), three seeds each, at a = 1 m
+# with D from C', and 15 m at a = 0.5 m (seed 1): data/calving_overhang.table, then report/calving_overhang.md and
+# figures/calving_overhang_spectra.png, with the 6 m bed drop at 3e-4 from make calving-strength beside them.
+CALVING_OVERHANG_REF = $(wildcard $(RUNS)/calving_strength/D0.258_drop6_a1_e3e-4_seed*)
+$(eval $(call calving_page_study,calving_overhang,overhang,2,$$(CALVING_OVERHANG_REF)))
 
 # ---------------------------------------------------------------- 3D calving slab (issue 19)
 # make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in

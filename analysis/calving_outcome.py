@@ -159,6 +159,34 @@ def analyse_run(run):
 
 
 # ------------------------------------------------------------------ the page
+PAPER = {                    # issue 16's target: the paper's Fig. 2 event and Fig. 3A spectrum
+    "first_crack_s": 1.0,    # first cracks within a second (of fracture being live)
+    "duration_s": (10.0, 20.0),  # calving duration (Sect. 3: "10-20 s")
+    "tau": (1.2, 1.8),       # Eq. 2's free exponent (2D: (2D - 1)/D = 1.5) within 0.3, early and late
+}
+
+
+def paper_criteria(r):
+    """Issue 16's criteria for the paper's event, each as (met, value text), for one analyse_run result:
+    first crack within PAPER's second of fracture being live, a calving duration in 10-20 s, at the end at
+    least 5 bergs (pieces of >= 10 particles besides the largest) holding >= 20 % of the mass and single
+    particles <= 20 %, and Eq. 2's free exponent within 1.5 +- 0.3 both early and late."""
+    T, P = THRESHOLDS, PAPER
+    first = r.get("first_crack_after_start_s", r["first_crack_s"])
+    dur, la = r["duration_s"], r["late"]
+    out = {"first crack ≤ 1 s": (first is not None and first <= P["first_crack_s"], _f(first, ".3g")),
+           "duration 10-20 s": (dur is not None and P["duration_s"][0] <= dur <= P["duration_s"][1],
+                                _f(dur, ".3g")),
+           "≥ 5 bergs, ≥ 20 %": (la["bergs"] >= T["calving_bergs"] and la["berg_fraction"] >= T["calving_berg_mass"],
+                                 f"{la['bergs']}, {la['berg_fraction']:.0%}"),
+           "singles ≤ 20 %": (la["singles_fraction"] <= T["calving_singles"], f"{la['singles_fraction']:.0%}")}
+    for label in ("early", "late"):
+        fit = r[label]["fit"]
+        ok = fit is not None and P["tau"][0] <= fit["tau"] <= P["tau"][1]
+        out[f"τ {label} in 1.5 ± 0.3"] = (ok, "–" if fit is None else f"{fit['tau']:.2f} ± {_f(fit['tau_err'])}")
+    return out
+
+
 def _f(x, fmt=".2f"):
     return "–" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, fmt)
 

@@ -20,7 +20,7 @@ Reads (a missing study is reported as "not run", never guessed):
 * ``REPORT/calving_changes.json`` (``make calving-changes``), ``REPORT/calving_contacts.json``
   (``make calving-contacts``), ``REPORT/calving_robust.json`` (``make calving-robust``),
   ``REPORT/calving_disorder.json`` (``make calving-disorder``), ``REPORT/calving_strength.json``
-  (``make calving-strength``), ``REPORT/weertman_slab.json``
+  (``make calving-strength``), ``REPORT/calving_overhang.json`` (``make calving-overhang``), ``REPORT/weertman_slab.json``
   (``make weertman``), ``REPORT/spreading_shapes.json`` (``make spreading-shapes``) and
   ``REPORT/surge_study.json`` (``make surge-study``) if present;
 * every ``manifest.json`` under RUNS, for the status of each run and the git revision it ran at.
@@ -560,6 +560,10 @@ CALVING_STUDIES = {
                          "D = 0.258 at ε_c = 3e-4, a = 1 m at D from C' at 1.5e-4, 2e-4 and 3e-4), beside the same "
                          "cells at 1e-4, and the paper's geometry in 10 m of water at 2e-4",
                          "calving across ε_c 1.5e-4 to 3e-4 (`make calving-strength`)"),
+    "calving_overhang": ("Calving over a longer bed drop (`make calving-overhang`)",
+                         "The bed drop lengthened to an overhang of 12-18 m at ε_c = 3e-4, and the 15 m overhang at "
+                         "2e-4 and 5e-4, settled first, and at a = 0.5 m, beside the 6 m bed drop at 3e-4",
+                         "calving over a 12-18 m overhang at ε_c 2e-4 to 5e-4 (`make calving-overhang`)"),
 }
 
 
@@ -620,14 +624,33 @@ def calving_changes(report, name="calving_changes"):
             groups.setdefault(label(change, eps), []).append((damping, ends))
         head = [f"{k}: " + ", ".join(f"{d} {e}" for d, e in sorted(v)) for k, v in sorted(groups.items())]
         head[0] = "class at the end per seed (A arrest, P partial, C calving, G grinding): " + head[0]
+    elif name == "calving_overhang":
+        # per cell (overhang, start, a, eps_c): its seeds' class at the end, and how many of issue 16's six criteria
+        # each seed meets
+        def label(change, eps):
+            parts = change.split(", ")
+            drop = [x.split(",")[0].replace("bed drop", "overhang") for x in parts if x.startswith("bed drop")]
+            rest = [x for x in parts if x.startswith(("a =", "settled"))]
+            return ", ".join((drop or ["no overhang"]) + rest + [f"ε_c {eps_text(eps)}"])
+        head = []
+        for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: (kv[0][2], kv[0][0])):
+            rs = sorted(rs, key=lambda r: r["seed"])
+            ends = "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in rs)
+            met = "/".join(str(sum(r.get("criteria", {}).values())) for r in rs)
+            head.append(f"{label(change, eps)}: {ends} ({met} of 6 criteria)")
+        head[0] = ("class at the end per seed (A arrest, P partial, C calving, G grinding) and issue 16's criteria "
+                   "met per seed: " + head[0])
     else:
         head = [best[1]] if best else []
     md = [f"## {title}", "",
           f"{intro}; classes of `analysis/calving_outcome.py` (issue 16's criteria) at every snapshot.", "", *lines, "",
           f"Table: `report/{name}.md`."]
     total = sum(1 for r in doc["runs"] if r["calving_at_any"])
-    status = [[row, "; ".join(head) or "no run calves",
-               "calves at the paper's parameters", f"{total} of {len(doc['runs'])} runs calve at some snapshot"]]
+    n = f"{total} of {len(doc['runs'])} runs calve at some snapshot"
+    if name == "calving_overhang":
+        full = sum(1 for r in doc["runs"] if r.get("criteria") and all(r["criteria"].values()))
+        n += f", {full} meet every criterion"
+    status = [[row, "; ".join(head) or "no run calves", "calves at the paper's parameters", n]]
     return "\n".join(md), status
 
 
@@ -730,7 +753,7 @@ def results(runs, report):
     parts = [f(R) for f in (verification, glen, creep_k, calving, fig4, slope)]
     parts += [stability(report), error_report(report), calving_changes(report), calving_changes(report, "calving_contacts"),
               calving_changes(report, "calving_robust"), calving_changes(report, "calving_disorder"),
-              calving_changes(report, "calving_strength"),
+              calving_changes(report, "calving_strength"), calving_changes(report, "calving_overhang"),
               weertman(report), spreading_shapes(report),
               surge_study(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
@@ -738,6 +761,7 @@ def results(runs, report):
              "stability (make stability)", "error report (make report)", "calving changes (make calving-changes)",
              "calving contacts (make calving-contacts)", "calving robustness (make calving-robust)",
              "calving disorder (make calving-disorder)", "calving across eps_c (make calving-strength)",
+             "calving overhang (make calving-overhang)",
              "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
     assert len(names) == len(parts), "one name per part of the page"
     revs = {}

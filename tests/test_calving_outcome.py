@@ -69,6 +69,33 @@ def test_free_fit_leaves_out_the_largest_and_recovers_eq2():
     assert co.free_fit(np.array([900, 1, 1, 2, 2])) is None     # one distinct size >= 2: no fit
 
 
+def _result(first=0.5, fs=0.0, duration=15.0, groups=((500, 1), (30, 8), (12, 2), (3, 20), (1, 100)),
+            tau_early=1.5, tau_late=1.6):
+    late = co.spectrum_numbers(*spectrum(*groups))
+    r = {"first_crack_s": first, "duration_s": duration, "late": {**late, "fit": {"tau": tau_late, "tau_err": 0.2}},
+         "early": {"fit": None if tau_early is None else {"tau": tau_early, "tau_err": 0.2}}}
+    if fs > 0:
+        r["first_crack_after_start_s"] = first - fs
+    return r
+
+
+def test_paper_criteria_are_the_issues_numbers():
+    """Issue 16's target (the paper's Sect. 3 and Fig. 3A): a crack within 1 s, 10-20 s of calving, >= 5 bergs with
+    >= 20 % of the mass, singles <= 20 %, tau in 1.5 +- 0.3 early and late."""
+    ok = co.paper_criteria(_result())
+    assert all(v[0] for v in ok.values()) and len(ok) == 6
+    def failed(**kw):
+        return [k for k, (met, _) in co.paper_criteria(_result(**kw)).items() if not met]
+    assert failed(first=1.6) == ["first crack ≤ 1 s"]
+    assert failed(first=10.6, fs=10.0) == []                     # settled: counted from fracture_start
+    assert failed(first=None) == ["first crack ≤ 1 s"]
+    assert failed(duration=7.6) == ["duration 10-20 s"] and failed(duration=20.0) == []
+    assert failed(groups=((617, 1), (378, 1), (3, 3), (2, 2), (1, 12))) == ["≥ 5 bergs, ≥ 20 %"]
+    assert failed(groups=((500, 1), (30, 8), (1, 300))) == ["singles ≤ 20 %"]
+    assert failed(tau_early=None) == ["τ early in 1.5 ± 0.3"]
+    assert failed(tau_late=1.81) == ["τ late in 1.5 ± 0.3"] and failed(tau_late=1.2) == []
+
+
 def test_command_line_on_a_small_run(tmp_path):
     r = run_scene("calving", tmp_path / "run", "Lx=12", "Lz=12", "water_level=8", "eps_c=3e-5",
                   "local_damping=0.03", "t_end=0.6", "early_time=0.3", "snapshots=[0,0.3]")
