@@ -109,9 +109,12 @@ INTRO["overhang"] = (
     "`data/calving_strength.table` where it exists. *bed drop x*: the floor ends x behind the front face, so the "
     "front x of the block overhangs deeper water. docs/experiments/calving_bond_utilisation.py put the first crack "
     "of the 6-12 m overhangs at ε_c 1.3e-4 to 1.6e-4 (all in the first 0.12 s), and of the 15 m one at 4.6e-4 or "
-    "more (at its root, rising to t = 3 s). *settled*: fracture switched on at `fracture_start` = 10 s, after the "
-    "block has stood elastically (t_end 30 s). The early spectrum is at 5 s (`early_time`): the overhang's "
-    "first crack comes at 1-2 s.")
+    "more (at its root, rising to t = 3 s): there the floor's edge (15.25 m from the back) lies at the 30 m block's "
+    "centre of mass, and the block tips forward. *block 60 m long*: the same front on a block twice as long (the "
+    "ice behind the front holds it from tipping), whose first crack the scan puts at 3.2e-4 or more, in the top "
+    "surface 3 m behind the floor's edge at 0.17 s. *settled*: fracture switched on at `fracture_start` = 10 s, "
+    "after the block has stood elastically (t_end 30 s, early spectrum at 15 s). The early spectrum is at 5 s "
+    "(`early_time`) otherwise: the overhang's first crack comes at 0.5-2 s.")
 
 
 def change_text(p):
@@ -123,6 +126,8 @@ def change_text(p):
         parts.append(f"bed drop {p['bed_drop_x']:g} m, {p['bed_drop_depth']:g} m deeper")
     if float(p.get("contact_stiffness", 1.0) or 1.0) < 1:
         parts.append(f"contacts × {p['contact_stiffness']:g}")
+    if p.get("Lx") is not None and float(p["Lx"]) != 30.0:
+        parts.append(f"block {float(p['Lx']):g} m long")
     if float(p.get("a", 1.0) or 1.0) != 1.0:
         parts.append(f"a = {p['a']:g} m")
     if float(p.get("porosity", 0.01) or 0.0) != 0.01:
