@@ -574,6 +574,12 @@ def eps_text(eps):
     return f"{m.rstrip('0').rstrip('.')}e{int(x)}"
 
 
+def end_letters(rs):
+    """The runs' classes at their last snapshot as letters in seed order (A arrest, P partial, C calving, G
+    grinding; ? for a run without classes)."""
+    return "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in sorted(rs, key=lambda r: r["seed"]))
+
+
 def calving_changes(report, name="calving_changes"):
     """The section and status row of a calving study's page (``name``.json: calving_changes.py's runs)."""
     doc = read_json(os.path.join(report, name + ".json")) if report else None
@@ -621,8 +627,7 @@ def calving_changes(report, name="calving_changes"):
                              + water + (size if name == "calving_strength" else []) + [f"ε_c {e}"])
         groups = {}
         for (change, damping, eps), rs in cells.items():
-            ends = "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in sorted(rs, key=lambda r: r["seed"]))
-            groups.setdefault(label(change, eps), []).append((damping, ends))
+            groups.setdefault(label(change, eps), []).append((damping, end_letters(rs)))
         head = [f"{k}: " + ", ".join(f"{d} {e}" for d, e in sorted(v)) for k, v in sorted(groups.items())]
         head[0] = "class at the end per seed (A arrest, P partial, C calving, G grinding): " + head[0]
     elif name == "calving_overhang":
@@ -635,10 +640,8 @@ def calving_changes(report, name="calving_changes"):
             return ", ".join((drop or ["no overhang"]) + rest + [f"ε_c {eps_text(eps)}"])
         head = []
         for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: (kv[0][2], kv[0][0])):
-            rs = sorted(rs, key=lambda r: r["seed"])
-            ends = "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in rs)
-            met = "/".join(str(sum(r.get("criteria", {}).values())) for r in rs)
-            head.append(f"{label(change, eps)}: {ends} ({met} of 6 criteria)")
+            met = "/".join(str(sum(r.get("criteria", {}).values())) for r in sorted(rs, key=lambda r: r["seed"]))
+            head.append(f"{label(change, eps)}: {end_letters(rs)} ({met} of 6 criteria)")
         head[0] = ("class at the end per seed (A arrest, P partial, C calving, G grinding) and issue 16's criteria "
                    "met per seed: " + head[0])
     else:

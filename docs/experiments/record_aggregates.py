@@ -3,7 +3,7 @@
     /usr/bin/python3 docs/experiments/record_aggregates.py [Lx=30] [Lz=30] [key=value ...]
 
 Builds and bonds a 2D block as the scenes do (porosity 0.01, seed 1), steps it 200 steps, then times,
-each as the median of 20 repeats: the runner's record scan (engines/run/runner.py ``_bond_scan``: one
+each as the median of 20 repeats: the runner's record scan (engines/yade/block.py ``interaction_rows``, read by engines/run/runner.py: one
 Python pass over the interactions reading ids, penetration depth, ``unp`` and ``cohesionBroken``);
 ``O.interactions.countReal()``; ``utils.maxOverlapRatio()``; ``utils.kineticEnergy()``.  It prints the
 cost per interaction and compares the largest overlap / radius of the scan (penetration depth less the
@@ -23,6 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspa
 from engines.run import params as P  # noqa: E402
 from engines.run.setup import Setup  # noqa: E402
 from engines.yade import block, env  # noqa: E402
+from engines.yade.block import interaction_rows  # noqa: E402
 
 
 def median_time(f, k=20):
@@ -50,15 +51,7 @@ def main(argv):
     block.bond(O, h, setup.packing, 0.01, 1)
     O.run(200, True)
 
-    def scan():
-        rows = []
-        for i in O.interactions:
-            if i.isReal:
-                ph = i.phys
-                rows.append((i.id1, i.id2, i.geom.penetrationDepth - ph.unp, ph.cohesionBroken))
-        return rows
-
-    t_scan, rows = median_time(scan)
+    t_scan, rows = median_time(lambda: interaction_rows(O))
     n = len(rows)
     t_count, count = median_time(lambda: O.interactions.countReal())
     t_over, over = median_time(lambda: utils.maxOverlapRatio())

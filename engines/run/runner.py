@@ -40,11 +40,9 @@ from .outputs import (check_output, clear_outputs, cut_back, fmt, fsync, git_rev
 from ..model.graph import components
 from .guard import Unstable, available_energy, check_domain, check_energy, check_record, energy_bound
 from ..yade import env as yade_env
-from ..yade.block import particle_positions
+from ..yade.block import interaction_rows, particle_positions
 
 EXIT_UNSTABLE = 3
-
-
 
 
 class Runner:
@@ -167,12 +165,7 @@ class Runner:
 
     def _bond_scan(self):
         # one pass reading five fields of each real interaction (about 3.7 us), the rest in numpy
-        rows = []
-        add = rows.append
-        for i in self.O.interactions:
-            if i.isReal:
-                ph = i.phys
-                add((i.id1, i.id2, i.geom.penetrationDepth - ph.unp, ph.cohesionBroken))
+        rows = interaction_rows(self.O)
         contacts = len(rows)
         if not contacts:
             return np.zeros((0, 2), dtype=np.int64), 0, 0.0

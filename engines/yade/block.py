@@ -152,6 +152,18 @@ def particle_positions(n):
     return np.column_stack([np.asarray(yu.coordsAndDisplacements(ax)[0]) for ax in range(3)])[:n]
 
 
+def interaction_rows(O):
+    """(id1, id2, penetration depth less the rest offset unp [m], cohesionBroken) of every real interaction:
+    the record's one Python pass over YADE's interactions (docs/experiments/record_aggregates.py times it)."""
+    rows = []
+    add = rows.append
+    for i in O.interactions:
+        if i.isReal:
+            ph = i.phys
+            add((i.id1, i.id2, i.geom.penetrationDepth - ph.unp, ph.cohesionBroken))
+    return rows
+
+
 def break_bond(i):
     """Break a bond from Python into the state the law leaves after a failure (nothing to do for an
     interaction that YADE has erased)."""
