@@ -322,7 +322,7 @@ $(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spread
 
 # ---------------------------------------------------------------- studies
 bench: setup
-	$(PY) -m yade_scripts.studies.bench $(if $(quick),quick=$(quick)) $(if $(only),only=$(only)) $(if $(repeat),repeat=$(repeat)) $(if $(record_steps),record_steps=$(record_steps))
+	$(PY) -m yade_scripts.studies.bench report=report/bench.md $(if $(quick),quick=$(quick)) $(if $(only),only=$(only)) $(if $(repeat),repeat=$(repeat)) $(if $(record_steps),record_steps=$(record_steps))
 
 # make regress kernel=haswell: the same cases under another CPU's kernels (native, haswell, sandybridge)
 regress: setup

@@ -8,7 +8,7 @@ from conftest import PY, ROOT
 
 def test_engine_shares_are_within_the_wall_time(tmp_path):
     p = subprocess.run([PY, "-m", "yade_scripts.studies.bench", "quick=1", "repeat=1", "only=glen_creep",
-                        f"out={tmp_path}"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+                        f"out={tmp_path}", f"report={tmp_path / 'bench.md'}"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     rows = list(csv.reader(open(tmp_path / "bench.csv")))[1:]
     assert [r[0] for r in rows] == ["glen_creep 2D (creep)", "glen_creep 2D (read pass)"]   # (quoted labels)
@@ -21,6 +21,8 @@ def test_engine_shares_are_within_the_wall_time(tmp_path):
     assert all(v >= 0 for v in shares.values())
     assert abs(sum(shares.values()) - 1.0) < 1e-3                  # (each written to 4 decimals)
     assert ratio > 0
+    page = (tmp_path / "bench.md").read_text().splitlines()
+    assert page[0].startswith("# ") and sum(1 for x in page if x.startswith("| glen_creep 2D")) == 2
 
 
 def test_bench_refuses_unknown_scene(tmp_path):

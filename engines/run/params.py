@@ -123,6 +123,9 @@ P("dt_safety", float, 0.3, "-", "fraction of the stable limit used when dt=0",
 P("allow_unstable_dt", bool, False, "-", "accept a dt above the stable limit (stability studies)", "choice")
 P("record_every", float, 0.0, "s", "interval of timeseries rows; 0 = t_end/200", "choice", lo=0, hi=1e9)
 P("check_every", int, 100, "steps", "period of the stability check and progress line", "choice", lo=1, hi=10 ** 6)
+P("record_scan", str, "auto", "-", "how a record finds the intact bonds: auto follows those of the first record where "
+  "nothing can bond a pair during the run (runner.bond_scan), full reads every interaction at every record",
+  "choice", choices=("auto", "full"))
 P("snapshots", list, [], "s", "times of particle/bond snapshots (t_end is always added)", "choice", lo=0, hi=1e9)
 P("vtk", bool, False, "-", "also write VTK files (ParaView) at snapshot times", "choice")
 P("checkpoint_every", float, 0.0, "s", "interval of checkpoints (0: only at the end)", "choice", lo=0, hi=1e9)
@@ -379,7 +382,7 @@ P("surge_speed", float, 0.5, "m/s", "slope: a run is surging while more than a q
 
 
 # --- parameter groups a scene selects from (params.select(RUN + BLOCK + ...)) ---
-RUN = ["out", "seed", "t_end", "dt", "dt_safety", "allow_unstable_dt", "record_every", "check_every",
+RUN = ["out", "seed", "t_end", "dt", "dt_safety", "allow_unstable_dt", "record_every", "record_scan", "check_every",
        "snapshots", "vtk", "checkpoint_every", "restart", "threads"]
 BLOCK = ["dim", "Lx", "Ly", "Lz", "a", "packing", "jitter", "porosity", "strength_weibull"]
 ICE = ["E", "rho", "eps_c", "shear_ratio", "alpha_kr", "shear_strength_ratio", "friction",

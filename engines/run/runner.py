@@ -40,7 +40,7 @@ from .outputs import (check_output, clear_outputs, cut_back, fmt, fsync, git_rev
 from ..model.graph import components
 from .guard import Unstable, available_energy, check_domain, check_energy, check_record, energy_bound
 from ..yade import env as yade_env
-from ..yade.block import interaction_rows, particle_positions
+from ..yade.block import FollowedBonds, interaction_rows, particle_positions, wall_overlap
 
 EXIT_UNSTABLE = 3
 
@@ -62,6 +62,10 @@ class Runner:
         self.info = {}              # derived quantities for the manifest
         self.energy_sources = []    # callables returning extra energy that may enter [J]
         self.open_work = False      # loads, grips or creep do work the guard cannot count (guard.available_energy)
+        self.bonds_change = False   # an engine bonds pairs or moves rest offsets during the run (creep): records
+        #                             rescan every interaction (bond_scan)
+        self._follow = None         # the bonds a record follows (bond_scan): None until the first scan, False
+        #                             where records rescan every interaction
         self.floor_top = None       # z of the floor's top [m] (Setup.floor_top), set with the domain
         self.quiet = bool(os.environ.get("CI"))
         self.t0_wall = time.time()
@@ -153,18 +157,60 @@ class Runner:
         return float(-(self.mass * (pos[:, 0] * g[0] + pos[:, 1] * g[1] + pos[:, 2] * g[2])).sum())
 
     def bond_scan(self):
-        """Intact bonds, real contacts and the largest overlap/radius (Python pass over the
-        interactions, about 3.7 us each, see _bond_scan; cached per step, since a record and a snapshot at
-        the same step need the same scan)."""
+        """Intact bonds, real contacts and the largest overlap/radius, cached per step (a record and a
+        snapshot at the same step need the same scan).
+
+        A scan reads every interaction (_full_scan, about 2-4 us each in Python), unless nothing can bond a
+        pair or move a rest offset during the run (no creep), every particle has the same radius and every
+        rest offset |unp| is below REST_TOL radii (the lattice bonded in contact, no prestress).  Then the
+        first scan of a run segment lists the intact bonds, sorted by pair (FollowedBonds: the same list
+        after a restart), and every scan follows them (record_scan=auto, _follow_scan): it asks only whether
+        each is still intact (no bond forms again), counts the contacts with YADE's countReal and takes the
+        largest overlap from YADE's maxOverlapRatio (pen / r on equal spheres) and the few floor contacts.
+        That overlap differs from (pen - unp) / r by at most the largest rest offset, which the manifest
+        gives (info.record_scan)."""
         cached = getattr(self, "_scan", None)
         if cached is not None and cached[0] == self.O.iter:
             return cached[1]
-        result = self._bond_scan()
+        if self._follow is None:
+            self._follow = self._start_following()
+        result = self._follow_scan(self._follow) if self._follow else self._full_scan()
         self._scan = (self.O.iter, result)
         return result
 
-    def _bond_scan(self):
-        # one pass reading five fields of each real interaction (about 3.7 us), the rest in numpy
+    REST_TOL = 1e-5     # largest rest offset |unp| / r under which records follow the bonds [-] (choice: 5e4 x
+    #                     below the overlap bound OVERLAP_MAX, and below the 1e-4 radii a record's overlap shows)
+
+    def _start_following(self):
+        """The bonds to follow from now on (bond_scan), or False, with the reason in info.record_scan."""
+        n = len(self.ids)
+        why = None
+        if self.p.get("record_scan", "auto") == "full":
+            why = "record_scan=full"
+        elif self.bonds_change:
+            why = "an engine bonds pairs or moves rest offsets (creep)"
+        elif n == 0 or float(self.radius.max() - self.radius.min()) > 0.0:
+            why = "the particles' radii differ"
+        if why is None:
+            f = FollowedBonds(self.O, n)
+            r = float(self.radius[0])
+            if f.offset > self.REST_TOL * r:
+                why = f"a rest offset of {f.offset / r:.3g} radii (above {self.REST_TOL:g})"
+        if why is not None:
+            self.info["record_scan"] = {"mode": "full", "reason": why}
+            return False
+        f.walls = [b.id for b in self.O.bodies if b is not None and b.id >= n]
+        self.info["record_scan"] = {"mode": "follow", "bonds_followed": len(f.ij),
+                                    "max_overlap_offset_bound": f.offset / r}
+        return f
+
+    def _follow_scan(self, f):
+        f.update()
+        worst = max(0.0, float(self.utils.maxOverlapRatio()), wall_overlap(self.O, f.walls, self.radius))
+        return f.ij, int(self.O.interactions.countReal()), worst
+
+    def _full_scan(self):
+        # one pass reading five fields of each real interaction, the rest in numpy
         rows = interaction_rows(self.O)
         contacts = len(rows)
         if not contacts:
@@ -187,7 +233,7 @@ class Runner:
         """Connected components of the intact-bond graph (engines/model/graph.py), recounted
         only when the bonds changed since the last record."""
         cached = getattr(self, "_frag", None)
-        if cached is not None and np.array_equal(cached[0], bonds):
+        if cached is not None and (cached[0] is bonds or np.array_equal(cached[0], bonds)):
             return cached[1]
         nfrag = len(components(len(self.ids), bonds)[1])
         self._frag = (bonds, nfrag)

@@ -164,6 +164,69 @@ def interaction_rows(O):
     return rows
 
 
+class FollowedBonds:
+    """The intact ice-ice bonds (bodies 0..n-1) at one moment, found by one pass over YADE's container and
+    sorted by pair, then followed without rescanning it (runner.bond_scan).  ``offset`` is the largest
+    rest offset |unp| [m] of any real interaction at that moment.
+
+    How a followed bond is known to be intact, on YADE 2023.02a (tests/bond_states.py): an interaction that
+    breaks in tension is reset (no phys, ``iterMadeReal`` -1) and one that a later touch makes real again
+    gets a new ``iterMadeReal`` and a new phys without cohesion, so a bond whose interaction kept the
+    ``iterMadeReal`` it had still has the phys held here, which a shear break flags (``cohesionBroken``).
+    Reading those two fields costs about 0.3 us a bond, against about 2 us for the interaction's phys."""
+
+    def __init__(self, O, n):
+        objs, ij, offset = [], [], 0.0
+        for i in O.interactions:
+            if i.isReal:
+                ph = i.phys
+                u = abs(ph.unp)
+                if u > offset:
+                    offset = u
+                if i.id1 < n and i.id2 < n and not ph.cohesionBroken:
+                    objs.append(i)
+                    ij.append((i.id1, i.id2))
+        order = sorted(range(len(ij)), key=ij.__getitem__)     # by pair: the container's order is its history's
+        self.objs = [objs[k] for k in order]
+        self.phys = [i.phys for i in self.objs]
+        self.born = np.array([i.iterMadeReal for i in self.objs], dtype=np.int64)
+        self.ij = np.array([ij[k] for k in order], dtype=np.int64).reshape(-1, 2)
+        self.offset = offset
+
+    def intact(self):
+        """Boolean array: which followed bonds are still intact."""
+        m = len(self.objs)
+        made = np.fromiter((i.iterMadeReal for i in self.objs), dtype=np.int64, count=m)
+        broken = np.fromiter((p.cohesionBroken for p in self.phys), dtype=bool, count=m)
+        return (made == self.born) & ~broken
+
+    def update(self):
+        """Forget the bonds that broke; True when some did."""
+        ok = self.intact()
+        if ok.all():
+            return False
+        self.objs = [o for o, k in zip(self.objs, ok) if k]
+        self.phys = [p for p, k in zip(self.phys, ok) if k]
+        self.born, self.ij = self.born[ok], self.ij[ok]
+        return True
+
+
+def wall_overlap(O, walls, radius):
+    """Largest (penetration depth - unp) / particle radius [-] over the real interactions of the bodies
+    ``walls`` (floor boxes) with the particles (radius indexed by body id), 0 without any."""
+    worst = 0.0
+    n = len(radius)
+    for w in walls:
+        for i in O.interactions.withBody(w):
+            if i.isReal:
+                k = i.id2 if i.id1 == w else i.id1
+                if k < n:
+                    r = (i.geom.penetrationDepth - i.phys.unp) / radius[k]
+                    if r > worst:
+                        worst = r
+    return worst
+
+
 def break_bond(i):
     """Break a bond from Python into the state the law leaves after a failure (nothing to do for an
     interaction that YADE has erased)."""

@@ -790,6 +790,7 @@ def engine(sim):
                        sync=v.get("creep_sync", 50))
     runner = sim.py_engine(c)
     sim.runner.open_work = True     # rest lengths change: the guard's energy accounting is open
+    sim.runner.bonds_change = True  # pairs refreeze and rest offsets move: records rescan the interactions
     scale = A / v["A_phys"]
     sim.runner.measures.append(lambda: {**c.measure(), "t_phys": sim.O.time * scale})
     sim.runner.info["creep"] = c.report()

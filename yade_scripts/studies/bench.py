@@ -36,6 +36,8 @@ TABLE = {p.name: p for p in (
     Param("repeat", int, 3, "-", "bare/project pairs per case", "choice (the spread is visible from 3)",
           lo=1, hi=50),
     Param("out", str, "bench", "-", "folder of bench.csv (relative to the checkout's root)", "choice"),
+    Param("report", str, "-", "-", "markdown page of the table, relative to the checkout's root (make bench: "
+          "report/bench.md; '-': none)", "choice"),
     Param("only", str, "", "-", "comma-separated scenes to bench (block, calving, slope, spreading, glen_creep); "
           "empty: all", "choice"),
     Param("record_steps", int, 0, "steps", "records every this many steps instead of as often as in the scene's "
@@ -164,12 +166,34 @@ def main(argv):
         for r in rows:
             f.write(",".join(f'"{x}"' if isinstance(x, str) and "," in x else str(x) for x in r[:9])
                     + "," + ";".join(r[9:]) + "\n")
-    print(f"| case | particles | project / bare (median, min-max of {repeat}) | bare µs/particle-step | "
-          "stock engines' share | Python engines and runner | creep µs per bond and pass |")
-    print("|---|---|---|---|---|---|---|")  # records: rows and snapshots; runner: Python stepping, checks
+    lines = [f"| case | particles | project / bare (median, min-max of {repeat}) | bare µs/particle-step | "
+             "stock engines' share | Python engines and runner | creep µs per bond and pass |",
+             "|---|---|---|---|---|---|---|"]  # records: rows and snapshots; runner: Python stepping, checks
     for t in table:
-        print(f"| {t[0]} | {t[1]} | {t[2]:.2f} ({t[3]:.2f}-{t[4]:.2f}) | {t[5]:.3f} | {t[7]:.0f} % | {t[6]} | {t[8]} |")
+        lines.append(f"| {t[0]} | {t[1]} | {t[2]:.2f} ({t[3]:.2f}-{t[4]:.2f}) | {t[5]:.3f} | {t[7]:.0f} % | {t[6]} "
+                     f"| {t[8]} |")
+    print("\n".join(lines))
+    if opts["report"] != "-":
+        write_report(os.path.join(S.root_dir(), opts["report"]), lines, repeat, opts)
     return 0
+
+
+def write_report(path, lines, repeat, opts):
+    """The table as a markdown page, with how and where it was measured."""
+    import platform
+    from engines.run.outputs import git_revision
+    head = ["# Cost of the scenes against bare YADE (make bench)", "",
+            f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} at {git_revision(S.root_dir())} on "
+            f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, one thread; {repeat} bare/project "
+            f"pairs per case, interleaved{', a fifth of the steps' if opts['quick'] else ''}"
+            f"{', records every %d steps' % opts['record_steps'] if opts['record_steps'] else ''}.  Ratio: the "
+            "project's wall time per step over bare YADE's (the block's stock engines alone, yade_scripts/studies/"
+            "bench.py).  Shares: YADE's engine timers in the project runs; records are the timeseries rows, their "
+            "bond scan and the snapshots; runner is the Python stepping and checks.", ""]
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path + ".tmp", "w") as f:
+        f.write("\n".join(head + lines) + "\n")
+    os.replace(path + ".tmp", path)
 
 
 if __name__ == "__main__":
