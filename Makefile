@@ -40,7 +40,7 @@ help:
 	@echo "make calving-contacts  the bed-drop cells with contacts softer than the bonds, beside the same runs without and with the dashpot C' (issue 16) -> report/calving_contacts.md"
 	@echo "make calving-disorder the map's band and the bed-drop cell with Weibull-disordered bond strengths (m = 3, 1.5), three seeds (issue 16) -> report/calving_disorder.md"
 	@echo "make calving-strength the calving bed-drop cells at eps_c = 1.5e-4 to 3e-4 (a = 0.5 and 1 m) and the paper geometry in 10 m of water (issue 16) -> report/calving_strength.md"
-	@echo "make calving-overhang the bed drop lengthened to a 12-18 m overhang at eps_c = 2e-4 to 5e-4, settled and at a = 0.5 m too (issue 16) -> report/calving_overhang.md"
+	@echo "make calving-overhang the bed drop lengthened to a 12-18 m overhang at eps_c = 1e-4 to 5e-4, blocks 30-60 m long, settled and at a = 0.5 m too (issue 16) -> report/calving_overhang.md, Figs. 2 and 3A of the 60 m block"
 	@echo "make calving-robust  the bed-drop cell that calves at 20 s, at a = 0.5 m (local damping, D from C', the dashpot C'), the paper's geometry at a = 0.5 m, and porosity 0.1 (issue 16) -> report/calving_robust.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
@@ -279,10 +279,20 @@ $(eval $(call calving_page_study,calving_strength,strength,2,$$(CALVING_STRENGTH
 # make calving-overhang: issue 16's bed drop lengthened at the paper's eps_c (the one change the bond-utilisation scan,
 # docs/experiments/calving_bond_utilisation.py, found loading the block past 3e-4): overhangs of 12, 15 and 18 m at
 # eps_c = 3e-4, 15 m at 2e-4 and 5e-4, 15 m at 3e-4 settled first (fracture from 10 s), three seeds each, at a = 1 m
-# with D from C', and 15 m at a = 0.5 m (seed 1): data/calving_overhang.table, then report/calving_overhang.md and
-# figures/calving_overhang_spectra.png, with the 6 m bed drop at 3e-4 from make calving-strength beside them.
+# with D from C', 15 m at a = 0.5 m (seed 1), and 15 m in front of blocks 40-60 m long (the list in
+# data/calving_overhang.table): that table, then report/calving_overhang.md and figures/calving_overhang_spectra.png,
+# with the 6 m bed drop at 3e-4 from make calving-strength beside them.
+# Also the paper's Fig. 2 and Fig. 3A drawn for the cell that calves most reliably, the 60 m block's 15 m overhang at
+# eps_c = 2e-4 and a = 0.5 m (three seeds, about 50 min each): figures/calving_overhang_fig2.png (seed 1's snapshots),
+# figures/calving_overhang_fig3a.png and report/calving_overhang_fits.md (analysis/calving_figures.py).
 CALVING_OVERHANG_REF = $(wildcard $(RUNS)/calving_strength/D0.258_drop6_a1_e3e-4_seed*)
 $(eval $(call calving_page_study,calving_overhang,overhang,2,$$(CALVING_OVERHANG_REF)))
+CALVING_OVERHANG_FIG = $(addprefix $(RUNS)/calving_overhang/D0.258_L60_drop15_a0.5_e2e-4_seed,1 2 3)
+calving-overhang: $(FIG)/calving_overhang_fig2.png $(FIG)/calving_overhang_fig3a.png
+$(FIG)/calving_overhang_fig2.png: $(RUNS)/calving_overhang/.done $(call deps,analysis/calving_figures.py)
+	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,20 $(firstword $(CALVING_OVERHANG_FIG))
+$(FIG)/calving_overhang_fig3a.png: $(RUNS)/calving_overhang/.done $(call deps,analysis/calving_figures.py)
+	$(PY) analysis/calving_figures.py fig3a=$@ table=report/calving_overhang_fits.md $(CALVING_OVERHANG_FIG) > /dev/null
 
 # ---------------------------------------------------------------- 3D calving slab (issue 19)
 # make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in

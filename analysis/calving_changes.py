@@ -106,9 +106,9 @@ INTRO = {
                  "front x of the block overhangs deeper water. docs/experiments/calving_bond_utilisation.py put the first crack "
                  "of the 6-12 m overhangs at ε_c 1.3e-4 to 1.6e-4 (all in the first 0.12 s), and of the 15 m one at 4.6e-4 or "
                  "more (at its root, rising to t = 3 s): there the floor's edge (15.25 m from the back) lies at the 30 m block's "
-                 "centre of mass, and the block tips forward. *block 60 m long*: the same front on a block twice as long (the "
-                 "ice behind the front holds it from tipping), whose first crack the scan puts at 3.2e-4 or more, in the top "
-                 "surface 3 m behind the floor's edge at 0.17 s. *settled*: the bonds cannot break before `fracture_start` = "
+                 "centre of mass, and the block tips forward. *block 40-60 m long*: the same front on a longer block (its centre "
+                 "of mass behind the floor's edge, so it cannot tip); the scan puts the 60 m block's first crack at 3.2e-4 or "
+                 "more, in the top surface 3 m behind the floor's edge at 0.17 s. *settled*: the bonds cannot break before `fracture_start` = "
                  "10 s (t_end 30 s, early spectrum at 15 s); the 30 m block does not come to rest in that time but "
                  "tips as a rigid body (its front 5 m forward by 10 s). The early spectrum is at 5 s "
                  "(`early_time`) otherwise: the overhang's first crack comes at 0.5-2 s."),

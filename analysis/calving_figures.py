@@ -79,6 +79,9 @@ def plot_fig2(run, path, times=None):
         loaded.append((t, snap))
         xs.append(snap.pos[:, 0])
     xlo, xhi = min(x.min() for x in xs) - 3, max(x.max() for x in xs) + 3
+    # a floor that drops bed_drop_depth lower bed_drop_x behind the front face (engines/yade/bed_drop.py)
+    drop_x, drop_depth = float(par.get("bed_drop_x") or 0.0), float(par.get("bed_drop_depth") or 0.0)
+    step = xs[0].max() + loaded[0][1].radius[0] - drop_x if drop_x > 0 else None
     for ax, (t, snap) in zip(axes.ravel(), loaded):
         x, z, r0 = snap.pos[:, 0], snap.pos[:, 2], snap.radius[0]
         fr = fragments.fragments_of(snap)
@@ -91,11 +94,16 @@ def plot_fig2(run, path, times=None):
         # marker size in points^2 so discs of diameter 2r roughly touch
         ax.scatter(x, z, s=8, c=c, linewidths=0)
         ax.axhline(par["water_level"], color="tab:blue", lw=1.2)
-        ax.axhspan(-5, par["water_level"], color="tab:blue", alpha=0.08, lw=0)
-        zf = z.min() - r0
-        ax.axhline(0.0 - r0 if zf > -1 else zf, color="saddlebrown", lw=2)
+        bottom = -2.0 if step is None else -r0 - drop_depth - 2.0
+        ax.axhspan(bottom - 5, par["water_level"], color="tab:blue", alpha=0.08, lw=0)
+        if step is None:
+            zf = z.min() - r0
+            ax.axhline(0.0 - r0 if zf > -1 else zf, color="saddlebrown", lw=2)
+        else:
+            ax.plot([xlo, step, step, xhi], [-r0, -r0, -r0 - drop_depth, -r0 - drop_depth], color="saddlebrown",
+                    lw=2)
         ax.set_xlim(xlo, xhi)
-        ax.set_ylim(-2, max(par["Lz"] + 3, z.max() + 2))
+        ax.set_ylim(bottom, max(par["Lz"] + 3, z.max() + 2))
         ax.set_aspect("equal")
         big = int(fr.counts.max())
         ax.set_title(f"t = {t:.0f} s: {fr.n_fragments} fragments, largest {big}", fontsize=9)
@@ -103,8 +111,10 @@ def plot_fig2(run, path, times=None):
         ax.set_ylabel("z (m)")
     for ax in axes.ravel()[n:]:
         ax.axis("off")
-    fig.suptitle(f"Calving of a {par['Lx']:.0f} m x {par['Lz']:.0f} m block in {par['water_level']:.0f} m of water "
-                 f"(seed {par['seed']}); colours: fragments, grey: single particles", fontsize=10)
+    bed = "" if step is None else (f", the floor {drop_depth:g} m deeper under its front {drop_x:g} m")
+    fig.suptitle(f"Calving of a {par['Lx']:.0f} m x {par['Lz']:.0f} m block in {par['water_level']:.0f} m of water"
+                 f"{bed}, eps_c {par.get('eps_c', float('nan')):g}, a = {par.get('a', float('nan')):g} m (seed "
+                 f"{par['seed']}); colours: fragments, grey: single particles", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
 

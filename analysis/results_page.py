@@ -564,7 +564,7 @@ CALVING_STUDIES = {
                          "The bed drop lengthened to an overhang of 12-18 m at ε_c = 3e-4, and the 15 m overhang at "
                          "2e-4 and 5e-4, settled first, at a = 0.5 m, and in front of a block 60 m long (which cannot "
                          "tip over the floor's edge), beside the 6 m bed drop at 3e-4",
-                         "calving over a 12-18 m overhang at ε_c 2e-4 to 5e-4 (`make calving-overhang`)"),
+                         "calving over a 12-18 m overhang at ε_c 1e-4 to 5e-4 (`make calving-overhang`)"),
 }
 
 
