@@ -189,7 +189,9 @@ class Runner:
             why = "record_scan=full"
         elif self.bonds_change:
             why = "an engine bonds pairs or moves rest offsets (creep)"
-        elif n == 0 or float(self.radius.max() - self.radius.min()) > 0.0:
+        elif n == 0:
+            why = "no particles"
+        elif float(self.radius.max() - self.radius.min()) > 0.0:
             why = "the particles' radii differ"
         if why is None:
             f = FollowedBonds(self.O, n)
