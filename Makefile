@@ -283,11 +283,11 @@ $(eval $(call calving_page_study,calving_strength,strength,2,$$(CALVING_STRENGTH
 # data/calving_overhang.table): that table, then report/calving_overhang.md and figures/calving_overhang_spectra.png,
 # with the 6 m bed drop at 3e-4 from make calving-strength beside them.
 # Also the paper's Fig. 2 and Fig. 3A drawn for the cell that calves most reliably, the 60 m block's 15 m overhang at
-# eps_c = 2e-4 and a = 0.5 m (three seeds, about 50 min each): figures/calving_overhang_fig2.png (seed 1's snapshots),
+# eps_c = 2e-4 and a = 0.5 m (five seeds, about 50 min each): figures/calving_overhang_fig2.png (seed 1's snapshots),
 # figures/calving_overhang_fig3a.png and report/calving_overhang_fits.md (analysis/calving_figures.py).
 CALVING_OVERHANG_REF = $(wildcard $(RUNS)/calving_strength/D0.258_drop6_a1_e3e-4_seed*)
 $(eval $(call calving_page_study,calving_overhang,overhang,2,$$(CALVING_OVERHANG_REF)))
-CALVING_OVERHANG_FIG = $(addprefix $(RUNS)/calving_overhang/D0.258_L60_drop15_a0.5_e2e-4_seed,1 2 3)
+CALVING_OVERHANG_FIG = $(addprefix $(RUNS)/calving_overhang/D0.258_L60_drop15_a0.5_e2e-4_seed,1 2 3 4 5)
 calving-overhang: $(FIG)/calving_overhang_fig2.png $(FIG)/calving_overhang_fig3a.png
 $(FIG)/calving_overhang_fig2.png: $(RUNS)/calving_overhang/.done $(call deps,analysis/calving_figures.py)
 	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,20 $(firstword $(CALVING_OVERHANG_FIG))
