@@ -173,7 +173,8 @@ class FollowedBonds:
     breaks in tension is reset (no phys, ``iterMadeReal`` -1) and one that a later touch makes real again
     gets a new ``iterMadeReal`` and a new phys without cohesion, so a bond whose interaction kept the
     ``iterMadeReal`` it had still has the phys held here, which a shear break flags (``cohesionBroken``).
-    Reading those two fields costs about 0.3 us a bond, against about 2 us for the interaction's phys."""
+    Reading those two fields costs 0.4-0.9 us a bond (docs/experiments/record_aggregates.py), against about 2 us
+    for the interaction's phys."""
 
     def __init__(self, O, n):
         objs, ij, offset = [], [], 0.0
@@ -201,14 +202,13 @@ class FollowedBonds:
         return (made == self.born) & ~broken
 
     def update(self):
-        """Forget the bonds that broke; True when some did."""
+        """Forget the bonds that broke (``ij`` stays the same array while none does: runner.fragments)."""
         ok = self.intact()
         if ok.all():
-            return False
+            return
         self.objs = [o for o, k in zip(self.objs, ok) if k]
         self.phys = [p for p, k in zip(self.phys, ok) if k]
         self.born, self.ij = self.born[ok], self.ij[ok]
-        return True
 
 
 def wall_overlap(O, walls, radius):
