@@ -30,6 +30,23 @@ def test_yade_marks_every_broken_bond():
     assert t["real"] and t["new_phys_broken"] and t["made"] > 0 and t["flags"] == [False, False]
 
 
+def test_yade_overlap_ratio_skips_boxes_and_uses_the_harmonic_radius():
+    """utils.maxOverlapRatio divides a sphere pair's penetration by 2 r1 r2 / (r1 + r2), not by the smaller
+    radius, and skips sphere-box contacts (-1 with no sphere pair): so the followed record uses it only on equal
+    radii and adds the floor contacts itself (wall_overlap)."""
+    r = subprocess.run([PY, "tests/overlap_ratio.py"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout.strip().splitlines()[-1])
+    u = s["unequal"]
+    assert u["real"] == 1 and u["pen"][0] == pytest.approx(0.01, abs=1e-12)
+    assert u["max_overlap_ratio"] == pytest.approx(0.01 / (2 * 0.5 * 1.0 / 1.5), rel=1e-9)   # 0.015, not 0.02
+    b = s["box"]
+    assert b["real"] == 1 and b["pen"][0] == pytest.approx(0.05, abs=1e-12) and b["max_overlap_ratio"] == -1.0
+    both = s["both"]
+    assert both["real"] == 2 and both["max_overlap_ratio"] == pytest.approx(0.015, rel=1e-9)
+    assert both["wall_overlap"] == pytest.approx(0.05 / 0.5, rel=1e-9)
+
+
 def _run(out, *words):
     r = subprocess.run([PY, "yade_scripts/calving.py", *words, f"out={out}"], cwd=ROOT, env=ENV,
                        capture_output=True, text=True, timeout=300)
