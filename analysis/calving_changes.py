@@ -128,6 +128,8 @@ def change_text(p):
         parts.append(f"block {float(p['Lx']):g} m long")
     if float(p.get("a", 1.0) or 1.0) != 1.0:
         parts.append(f"a = {p['a']:g} m")
+    if p.get("shear_strength_ratio") is not None and float(p["shear_strength_ratio"]) != 0.35:
+        parts.append(f"shear strength {float(p['shear_strength_ratio']):g} × tensile")
     if float(p.get("porosity", 0.01) or 0.0) != 0.01:
         parts.append(f"porosity {p['porosity']:g}")
     if p.get("water_level") is not None and float(p["water_level"]) != 20.0:
