@@ -26,7 +26,7 @@ from collections import Counter, OrderedDict
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from analysis import calving_outcome as co, fragments  # noqa: E402
+from analysis import calving_outcome as co, fragments, powerlaw_fit  # noqa: E402
 from analysis.run_folder import as_argument, split_argv  # noqa: E402
 from engines.run import params  # noqa: E402
 
@@ -115,6 +115,9 @@ INTRO = {
 }
 
 
+POOLED_MIN = 10     # fewest pieces a cell's pooled fit is shown for (choice: cells of 8-11 pieces fit to +-0.23-0.30)
+
+
 def change_text(p):
     """The run's change to the paper's geometry, in words."""
     parts = []
@@ -172,6 +175,11 @@ def analyse(run):
     r["wall_s"] = run.manifest.get("wall_s")
     r["speed"] = rms_speed(run)
     r["criteria"] = co.paper_criteria(r)
+    r["dim"] = int(run.params["dim"])
+    r["samples"] = {}        # the pieces each stage's fit uses (s >= 2, the largest by mass left out): pooled per cell
+    for label, k in (("early", run.nearest_snapshot(run.params["early_time"])), ("late", len(run) - 1)):
+        fr = fragments.fragments_of(run.snapshot(k))
+        r["samples"][label] = powerlaw_fit.fit_sample(fr.counts, fr.masses, s_min=2) if len(fr.counts) else np.zeros(0)
     if any(x["class"] in ("calving", "partial") for x in r["sequence"]):
         t = r["peak"]["t"] if r["peak"]["berg_fraction"] > 0 else r["late"]["t"]
         k = int(np.argmin(np.abs(run.snapshot_times - t)))
@@ -238,6 +246,26 @@ def render(results, others, page="changes"):
         early = Counter(r["early"]["class"] for r in rs)
         lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | "
                      + " | ".join(f"{late.get(c, 0)} ({early.get(c, 0)})" for c in co.CLASSES) + " |")
+    pooled = [(key, rs) for key, rs in cells.items() if len(rs) > 1]
+    if pooled:
+        lines += ["", "## Per cell: Eq. 2 over all its seeds' pieces", "",
+                  "Each stage's pieces of every seed of the cell (s ≥ 2, each run's largest by mass left out) in one "
+                  "maximum-likelihood fit: τ free (± standard error, pieces fitted) and the likelihood-ratio p of "
+                  "the paper's τ = (2D - 1)/D (1.5 in 2D; χ², 1 dof); none for fewer than " f"{POOLED_MIN} pieces.", "",
+                  "| damping | ε_c | change | seeds | τ early | LR p early | τ late | LR p late |", "|---|---|---|---|---|---|---|---|"]
+        for (damp, eps, change), rs in pooled:
+            cols = []
+            for stage in ("early", "late"):
+                sample = np.concatenate([r["samples"][stage] for r in rs])
+                if sample.size < POOLED_MIN:
+                    cols += [f"– ({sample.size})", "–"]
+                    continue
+                try:
+                    t = powerlaw_fit.exponent_test(sample, powerlaw_fit.theory_exponent(rs[0]["dim"]), 2)
+                    cols += [f"{t['free'].tau:.2f} ± {t['free'].tau_err:.2f} ({sample.size})", f"{t['lr']['p_value']:.2g}"]
+                except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+                    cols += [f"– ({sample.size})", "–"]
+            lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | " + " | ".join(cols) + " |")
     spec = [r for r in results if "spectrum" in r]
     if spec:
         lines += ["", "## Fragment-size spectra (runs calving or partial at some snapshot)", "",
