@@ -187,9 +187,10 @@ mpy-pyrunner: setup
 	mpiexec --allow-run-as-root --oversubscribe -n 3 $(PY) docs/experiments/mpy_pyrunner.py
 
 # ---------------------------------------------------------------- Figs. 2 and 3A: calving (issue 4)
-# make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py defaults,
-# 30 m block in 20 m of water, 40 s), then the snapshots (first seed) and the fragment spectra with
-# the Eq. 2 fits (table runs/calving/fits.md).  Measured: 100 s per run, 3.5 min for the three on 2 cores.
+# make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py at the paper's eps_c = 2e-4
+# and start, a 60 m block whose front 15 m stands over a floor 10 m deeper, in 20 m of water, 20 s), then the
+# snapshots (first seed) and the fragment spectra with the Eq. 2 fits (table runs/calving/fits.md).  Measured:
+# 180-210 s per run on one core (make calving-overhang's same cell).
 CALVING_RUNS := $(RUNS)/calving/seed1 $(RUNS)/calving/seed2 $(RUNS)/calving/seed3
 .PHONY: fig2 fig3a
 fig2: $(FIG)/fig2_calving.png
@@ -198,7 +199,7 @@ $(RUNS)/calving/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py)
 	$(PY) -m engines.run.batch data/calving.table yade_scripts/calving.py jobs=2
 	touch $@
 $(FIG)/fig2_calving.png: $(RUNS)/calving/.done $(call deps,analysis/calving_figures.py)
-	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,40 $(RUNS)/calving/seed1
+	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,20 $(RUNS)/calving/seed1
 $(FIG)/fig3a_fragments.png: $(RUNS)/calving/.done $(call deps,analysis/calving_figures.py)
 	$(PY) analysis/calving_figures.py fig3a=$@ table=$(RUNS)/calving/fits.md $(CALVING_RUNS)
 
@@ -298,7 +299,8 @@ $(FIG)/calving_overhang_fig3a.png: $(RUNS)/calving_overhang/.done $(call deps,an
 # make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in
 # 20 m of water, a = 1.5 m, local damping 0.321, t_end = 5 s), one at a time, then report/calving_3d.md and
 # figures/calving_3d.png (analysis/calving_3d.py: outcome class, cost, Eq. 2 fits with tau free and fixed at
-# 5/3, likelihood-ratio test at 1, 2 and 5 s), with the 2D runs of make fig2 (runs/calving/seed*) and the runs
+# 5/3, likelihood-ratio test at 1, 2 and 5 s), with the 2D runs at calving.py's defaults (data/calving2d.table,
+# runs/calving2d/seed*, about 120 s each) and the runs
 # of make calving-3d-checks (data/calving3d_checks.table, seed 1: a = 1 m to 3 s, and a = 1.5 m with C'-derived
 # damping to 2 s) beside them where they exist.  Measured: see report/calving_3d.md (cost table).
 CALVING_3D_RUNS := $(RUNS)/calving3d/seed1 $(RUNS)/calving3d/seed2 $(RUNS)/calving3d/seed3
@@ -311,8 +313,11 @@ $(RUNS)/calving3d/.done: $(call deps,yade_scripts/calving.py engines/run/batch.p
 $(RUNS)/calving3d_checks/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving3d_checks.table data/calibration.json | setup
 	$(PY) -m engines.run.batch data/calving3d_checks.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),1)
 	mkdir -p $(@D) && touch $@
-report/calving_3d.md: $(RUNS)/calving3d/.done $(call deps,analysis/calving_3d.py)
-	$(PY) analysis/calving_3d.py $(CALVING_3D_RUNS) $(wildcard $(RUNS)/calving/seed[0-9] $(RUNS)/calving3d_a1/seed1 \
+$(RUNS)/calving2d/.done: $(call deps,yade_scripts/calving.py engines/run/batch.py) data/calving2d.table data/calibration.json | setup
+	$(PY) -m engines.run.batch data/calving2d.table yade_scripts/calving.py jobs=$(if $(jobs),$(jobs),2)
+	touch $@
+report/calving_3d.md: $(RUNS)/calving3d/.done $(RUNS)/calving2d/.done $(call deps,analysis/calving_3d.py)
+	$(PY) analysis/calving_3d.py $(CALVING_3D_RUNS) $(wildcard $(RUNS)/calving2d/seed[0-9] $(RUNS)/calving3d_a1/seed1 \
 	  $(RUNS)/calving3d_dC/seed1) times=1,2,5 out=$@ fig=$(FIG)/calving_3d.png > /dev/null
 
 # ---------------------------------------------------------------- Fig. 4: spreading vs full Stokes (issue 6)
