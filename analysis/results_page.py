@@ -298,6 +298,31 @@ def creep_k(R):
     return "\n".join(md), [["creep: melt period", head, "–", R.state("creep_k")]]
 
 
+def calving_cell(R, seeds):
+    """The Fig. 2 runs' cell in words (its change to the paper's geometry, eps_c, start) and per seed (seed, class
+    letter at the end, criteria of issue 16 met) from analysis/calving_outcome.py; ("", []) without complete runs."""
+    from analysis import calving_changes, calving_outcome
+    from analysis.run_folder import RunFolder
+    cell, classes = "", []
+    for p in seeds:
+        try:
+            run = RunFolder(os.path.dirname(p))
+            r = calving_outcome.analyse_run(run)
+        except (OSError, ValueError, KeyError) as e:
+            print(f"results: {os.path.dirname(p)}: no calving class ({e})", file=sys.stderr)
+            continue
+        par = run.params
+        start = "the paper's start" if par.get("prestress") == "none" and not par.get("fracture_start") else \
+            f"prestress {par.get('prestress')}"
+        change = calving_changes.change_text(par)
+        change = "the paper's geometry" if change == "none (paper)" else change
+        cell = (f"{change}, ε_c {eps_text(float(par['eps_c']))}, {start}, {r['damping']}, "
+                f"a = {par['a']:g} m")
+        met = sum(1 for ok, _ in calving_outcome.paper_criteria(r).values() if ok)
+        classes.append((par["seed"], r["late"]["class"][0].upper(), met))
+    return cell, classes
+
+
 POOLED = re.compile(r"All seeds, (early|late): free exponent ([0-9.]+) ± ([0-9.]+)")
 
 
@@ -332,13 +357,20 @@ def calving(R):
         with open(fits) as f:
             for m in POOLED.finditer(f.read()):
                 pooled[m.group(1)] = (float(m.group(2)), float(m.group(3)))
+    cell, classes = calving_cell(R, seeds)
     md = ["## Calving (Figs. 2, 3A; `make fig2 fig3a`)", "",
-          "`calving.py` at its defaults, one run per seed; fragment sizes early and at the end, with the free "
-          "maximum-likelihood fit of the paper's Eq. 2 over the pieces of s ≥ 2, the largest left out "
+          f"The runs of `data/calving.table`, one per seed: {cell}. Fragment sizes early and at the end, with the "
+          "free maximum-likelihood fit of the paper's Eq. 2 over the pieces of s ≥ 2, the largest left out "
           "(`analysis/powerlaw_fit.fit_spectrum`).", "",
           table(["run", "stage", "t (s)", "calving duration (s)", "fragments", "largest", "free exponent",
                  "single particles (share of the particles)"], rows), ""]
-    head = []
+    head = [cell] if cell else []
+    if classes:
+        md.append("- Class at the end per seed (A arrest, P partial, C calving, G grinding; report/calving_map.md's "
+                  "classes) and issue 16's six criteria met (report/calving_overhang.md lists them): "
+                  + ", ".join(f"seed {k} {c} ({n}/6)" for k, c, n in classes) + ".")
+        head.append("class at the end per seed " + "".join(c for _, c, _ in classes)
+                    + " (" + "/".join(str(n) for _, _, n in classes) + " of 6 criteria)")
     for stage in ("early", "late"):
         if stage in pooled:
             v, e = pooled[stage]
