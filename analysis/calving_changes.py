@@ -108,7 +108,9 @@ INTRO = {
                  "more (at its root, rising to t = 3 s): there the floor's edge (15.25 m from the back) lies at the 30 m block's "
                  "centre of mass, and the block tips forward. *block 40-60 m long*: the same front on a longer block (its centre "
                  "of mass behind the floor's edge, so it cannot tip); the scan puts the 60 m block's first crack at 3.2e-4 or "
-                 "more, in the top surface 3 m behind the floor's edge at 0.17 s. *settled*: the bonds cannot break before `fracture_start` = "
+                 "more, in the top surface 3 m behind the floor's edge at 0.17 s, a shear peak (with the shear strength 1 or 3 "
+                 "times the tensile one the peak is tensile, 2.25e-4). *porosity 0.1*: HiDEM's share of removed bonds. "
+                 "*settled*: the bonds cannot break before `fracture_start` = "
                  "10 s (t_end 30 s, early spectrum at 15 s); the 30 m block does not come to rest in that time but "
                  "tips as a rigid body (its front 5 m forward by 10 s). The early spectrum is at 5 s "
                  "(`early_time`) otherwise: the overhang's first crack comes at 0.5-2 s."),

@@ -594,7 +594,8 @@ CALVING_STUDIES = {
                          "calving across ε_c 1.5e-4 to 3e-4 (`make calving-strength`)"),
     "calving_overhang": ("Calving over a longer bed drop (`make calving-overhang`)",
                          "The bed drop lengthened to an overhang of 12-18 m at ε_c = 3e-4, and the 15 m overhang at "
-                         "2e-4 and 5e-4, settled first, at a = 0.5 m, and in front of a block 60 m long (which cannot "
+                         "2e-4 and 5e-4, settled first, at a = 0.5 m, and in front of blocks 40-60 m long (the 60 m one also with the "
+                         "shear strength 1 and 3 times the tensile and with porosity 0.1; none of these can "
                          "tip over the floor's edge), beside the 6 m bed drop at 3e-4",
                          "calving over a 12-18 m overhang at ε_c 1e-4 to 5e-4 (`make calving-overhang`)"),
 }
@@ -668,7 +669,7 @@ def calving_changes(report, name="calving_changes"):
         def label(change, eps):
             parts = change.split(", ")
             drop = [x.split(",")[0].replace("bed drop", "overhang") for x in parts if x.startswith("bed drop")]
-            rest = [x for x in parts if x.startswith(("block", "a =", "settled", "shear strength"))]
+            rest = [x for x in parts if x.startswith(("block", "a =", "settled", "shear strength", "porosity"))]
             return ", ".join((drop or ["no overhang"]) + rest + [f"ε_c {eps_text(eps)}"])
         head = []
         for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: (kv[0][2], kv[0][0])):
