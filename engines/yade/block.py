@@ -5,8 +5,8 @@ with normal, shear, bending and twisting stiffness (``Law2_ScGeom6D_CohFrictPhys
 CohesionMoment``, total-form moments).  A bond breaks for good (``fragile``) when
 its normal force reaches ``kn eps_c a`` (tensile bond strain eps_c) or its shear
 force reaches ``shear_strength_ratio`` times that; moments never break a bond in
-this YADE version (no moment strength: tests/test_bond_bending.py), so bending failure shows up through the normal forces of the
-stretched side.  Broken contacts that touch are frictional (Coulomb, ``friction``).
+this YADE version (its bond physics has no moment strength: tests/test_bond_bending.py),
+so bending failure shows up through the normal forces of the stretched side.  Broken contacts that touch are frictional (Coulomb, ``friction``).
 No mass is lost when bonds break.
 
 Inelastic collisions: YADE's CohFrict law has no contact dashpot, so the paper's
