@@ -33,10 +33,14 @@ from yade_scripts.studies import bench  # noqa: E402
 TABLE = {"every": Param("every", int, 200, "steps", "steps between two scans of the bonds", "choice", lo=1, hi=10 ** 7)}
 
 
-def utilisation(O, n_ice):
-    """(largest utilisation, 'tension' or 'shear' at (x, z) of its bond's midpoint [m], intact ice bonds) over
-    the intact bonds now."""
+def utilisation(O, n_ice, a=None):
+    """(largest utilisation, 'tension' or 'shear' at (x, z) of its bond's midpoint [m], intact ice bonds, HiDEM's) over
+    the intact bonds now.  HiDEM's (joeatodd/HiDEM: stretch plus bending, no shear term) is the largest
+    (dL + 0.05 a |dtheta|) / (bond strength / kn), dL = the bond's stretch -Fn / kn (compression negative) and
+    |dtheta| = |bending moment| / kr its bending angle (the law's total-form moment), as (value, where); None
+    without ``a`` [m]."""
     best, kind, bonds, where = 0.0, "-", 0, None
+    hidem, hwhere = 0.0, None
     for i in O.interactions:
         if not i.isReal or i.id1 >= n_ice or i.id2 >= n_ice:
             continue
@@ -55,14 +59,21 @@ def utilisation(O, n_ice):
         # which the bond breaks when both adhesions are scaled together: (|Fs| - Fn tan phi) / shearAdhesion.
         fric = 0.0 if ph.cohesionDisablesFriction else fn * ph.tangensOfFrictionAngle
         us = (fs - fric) / ph.shearAdhesion if ph.shearAdhesion > 0 else 0.0
+        if a is not None and ph.kn > 0 and ph.kr > 0:
+            # the threshold eps_c a is the tensile strength over kn: normalAdhesion = kn eps_c a (block.py)
+            uh = (-fn / ph.kn + 0.05 * a * ph.moment_bending.norm() / ph.kr) / (ph.normalAdhesion / ph.kn)
+            if uh > hidem:
+                hidem, hwhere = uh, i
         if ut > best:
             best, kind, where = ut, "tension", i
         if us > best:
             best, kind, where = us, "shear", i
+    def at(i):
+        p1, p2 = O.bodies[i.id1].state.pos, O.bodies[i.id2].state.pos
+        return f" at x = {0.5 * (p1[0] + p2[0]):.1f} m, z = {0.5 * (p1[2] + p2[2]):.1f} m"
     if where is not None:
-        p1, p2 = O.bodies[where.id1].state.pos, O.bodies[where.id2].state.pos
-        kind += f" at x = {0.5 * (p1[0] + p2[0]):.1f} m, z = {0.5 * (p1[2] + p2[2]):.1f} m"
-    return best, kind, bonds
+        kind += at(where)
+    return best, kind, bonds, (None if a is None else (hidem, at(hwhere) if hwhere is not None else ""))
 
 
 def main(argv):
@@ -80,15 +91,19 @@ def main(argv):
         n_ice = sim.setup.packing.n
         t_end = run.p["t_end"]
         eps_c = run.p["eps_c"]
-        u, kind, bonds0 = utilisation(O, n_ice)         # a prestressed start is loaded at t = 0 already
+        a = run.p["a"]
+        u, kind, bonds0, h = utilisation(O, n_ice, a)   # a prestressed start is loaded at t = 0 already
         peak, per_second, bonds = (u, O.time, kind), {int(O.time): u}, bonds0
+        hpeak = (h[0], O.time, h[1])
         while O.time < t_end:
             O.run(every, True)
-            u, kind, bonds = utilisation(O, n_ice)
+            u, kind, bonds, h = utilisation(O, n_ice, a)
             sec = int(O.time)
             per_second[sec] = max(per_second.get(sec, 0.0), u)
             if u > peak[0]:
                 peak = (u, O.time, kind)
+            if h[0] > hpeak[0]:
+                hpeak = (h[0], O.time, h[1])
     print(f"calving {' '.join(words)}: {n_ice} particles, eps_c {eps_c:g}, "
           f"scan every {every} steps to t = {O.time:.3g} s; intact ice bonds {bonds0} -> {bonds}")
     if bonds < bonds0:      # the run is no longer the elastic one: only "it cracks at this eps_c" holds
@@ -96,6 +111,9 @@ def main(argv):
     else:
         print(f"peak utilisation {peak[0]:.3f} ({peak[2]}) at t = {peak[1]:.3g} s: the block cracks below "
               f"eps_c = {peak[0] * eps_c:.3g} or more (the sampled peak is a lower bound of the true one)")
+    if bonds == bonds0:
+        print(f"HiDEM's rule (stretch + 0.05 a |dtheta| against eps_c a, no shear): peak {hpeak[0]:.3f}{hpeak[2]} at "
+              f"t = {hpeak[1]:.3g} s: under it the block would crack below eps_c = {hpeak[0] * eps_c:.3g} or more")
     print("largest utilisation per second: " + ", ".join(f"{s}-{s + 1} s {v:.3f}" for s, v in sorted(per_second.items())))
     return 0
 
