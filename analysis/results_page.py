@@ -375,7 +375,7 @@ def calving(R):
         if stage in pooled:
             v, e = pooled[stage]
             md.append(f"- Pooled over the seeds, {stage}: free exponent {pm(v, e)} against the paper's "
-                      f"{PAPER_TAU_CALVING} ({sigmas(v, e, PAPER_TAU_CALVING):.0f} σ away; `runs/calving/fits.md`).")
+                      f"{PAPER_TAU_CALVING} ({sigmas(v, e, PAPER_TAU_CALVING):.1f} σ away; `runs/calving/fits.md`).")
             head.append(f"exponent {stage} {pm(v, e)}")
     if durs:
         md.append("- Calving duration (first fracture to 90 % of the bonds broken): "
@@ -390,7 +390,7 @@ def calving(R):
     state = R.state("calving")
     if "early" in pooled:
         v, e = pooled["early"]
-        state += f"; early exponent {sigmas(v, e, PAPER_TAU_CALVING):.0f} σ from the paper"
+        state += f"; early exponent {sigmas(v, e, PAPER_TAU_CALVING):.1f} σ from the paper"
     paper = f"exponent {PAPER_TAU_CALVING}; {PAPER_CALVING_S[0]}–{PAPER_CALVING_S[1]} s"
     return "\n".join(md), [["water and calving (Figs. 2, 3A)", "; ".join(head), paper, state]]
 
