@@ -178,10 +178,6 @@ def analyse(run):
     r["speed"] = rms_speed(run)
     r["criteria"] = co.paper_criteria(r)
     r["dim"] = int(run.params["dim"])
-    r["samples"] = {}        # the pieces each stage's fit uses (s >= 2, the largest by mass left out): pooled per cell
-    for label, k in (("early", run.nearest_snapshot(run.params["early_time"])), ("late", len(run) - 1)):
-        fr = fragments.fragments_of(run.snapshot(k))
-        r["samples"][label] = powerlaw_fit.fit_sample(fr.counts, fr.masses, s_min=2) if len(fr.counts) else np.zeros(0)
     if any(x["class"] in ("calving", "partial") for x in r["sequence"]):
         t = r["peak"]["t"] if r["peak"]["berg_fraction"] > 0 else r["late"]["t"]
         k = int(np.argmin(np.abs(run.snapshot_times - t)))
@@ -258,7 +254,7 @@ def render(results, others, page="changes"):
         for (damp, eps, change), rs in pooled:
             cols = []
             for stage in ("early", "late"):
-                sample = np.concatenate([r["samples"][stage] for r in rs])
+                sample = np.concatenate([r[stage]["sample"] for r in rs])
                 if sample.size < POOLED_MIN:
                     cols += [f"– ({sample.size})", "–"]
                     continue

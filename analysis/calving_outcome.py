@@ -102,8 +102,10 @@ def free_fit(counts, masses=None):
 
 
 def analyse_spectrum(counts, masses):
+    """The spectrum's numbers, class, free fit and the pieces fitted (``sample``: pooled over seeds by the pages)."""
     nums = spectrum_numbers(counts, masses)
     nums["class"] = classify(nums)
+    nums["sample"] = powerlaw_fit.fit_sample(counts, masses, s_min=2)
     nums["fit"] = free_fit(counts, masses)
     return nums
 

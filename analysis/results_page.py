@@ -41,7 +41,9 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
-from analysis import powerlaw_fit  # noqa: E402
+from analysis import calving_outcome, powerlaw_fit  # noqa: E402
+from analysis.calving_changes import change_text  # noqa: E402
+from analysis.run_folder import RunFolder  # noqa: E402
 from engines.model import paper  # noqa: E402
 from engines.run import params as P  # noqa: E402
 
@@ -301,8 +303,6 @@ def creep_k(R):
 def calving_cell(R, seeds):
     """The Fig. 2 runs' cell in words (its change to the paper's geometry, eps_c, start) and per seed (seed, class
     letter at the end, criteria of issue 16 met) from analysis/calving_outcome.py; ("", []) without complete runs."""
-    from analysis import calving_changes, calving_outcome
-    from analysis.run_folder import RunFolder
     cell, classes = "", []
     for p in seeds:
         try:
@@ -314,7 +314,7 @@ def calving_cell(R, seeds):
         par = run.params
         start = "the paper's start" if par.get("prestress") == "none" and not par.get("fracture_start") else \
             f"prestress {par.get('prestress')}"
-        change = calving_changes.change_text(par)
+        change = change_text(par)
         change = "the paper's geometry" if change == "none (paper)" else change
         cell = (f"{change}, ε_c {eps_text(float(par['eps_c']))}, {start}, {r['damping']}, "
                 f"a = {par['a']:g} m")

@@ -33,12 +33,12 @@ from yade_scripts.studies import bench  # noqa: E402
 TABLE = {"every": Param("every", int, 200, "steps", "steps between two scans of the bonds", "choice", lo=1, hi=10 ** 7)}
 
 
-def utilisation(O, n_ice, a=None):
+def utilisation(O, n_ice, a):
     """(largest utilisation, 'tension' or 'shear' at (x, z) of its bond's midpoint [m], intact ice bonds, HiDEM's) over
     the intact bonds now.  HiDEM's (joeatodd/HiDEM: stretch plus bending, no shear term) is the largest
     (dL + 0.05 a |dtheta|) / (bond strength / kn), dL = the bond's stretch -Fn / kn (compression negative) and
-    |dtheta| = |bending moment| / kr its bending angle (the law's total-form moment), as (value, where); None
-    without ``a`` [m]."""
+    |dtheta| = |bending moment| / kr its bending angle (the law's total-form moment), ``a`` the particle diameter
+    [m], as (value, where)."""
     best, kind, bonds, where = 0.0, "-", 0, None
     hidem, hwhere = 0.0, None
     for i in O.interactions:
@@ -59,7 +59,7 @@ def utilisation(O, n_ice, a=None):
         # which the bond breaks when both adhesions are scaled together: (|Fs| - Fn tan phi) / shearAdhesion.
         fric = 0.0 if ph.cohesionDisablesFriction else fn * ph.tangensOfFrictionAngle
         us = (fs - fric) / ph.shearAdhesion if ph.shearAdhesion > 0 else 0.0
-        if a is not None and ph.kn > 0 and ph.kr > 0:
+        if ph.kn > 0 and ph.kr > 0:
             # the threshold eps_c a is the tensile strength over kn: normalAdhesion = kn eps_c a (block.py)
             uh = (-fn / ph.kn + 0.05 * a * ph.moment_bending.norm() / ph.kr) / (ph.normalAdhesion / ph.kn)
             if uh > hidem:
@@ -68,12 +68,13 @@ def utilisation(O, n_ice, a=None):
             best, kind, where = ut, "tension", i
         if us > best:
             best, kind, where = us, "shear", i
+
     def at(i):
         p1, p2 = O.bodies[i.id1].state.pos, O.bodies[i.id2].state.pos
         return f" at x = {0.5 * (p1[0] + p2[0]):.1f} m, z = {0.5 * (p1[2] + p2[2]):.1f} m"
     if where is not None:
         kind += at(where)
-    return best, kind, bonds, (None if a is None else (hidem, at(hwhere) if hwhere is not None else ""))
+    return best, kind, bonds, (hidem, at(hwhere) if hwhere is not None else "")
 
 
 def main(argv):
