@@ -40,6 +40,10 @@ def test_particle_bobs_to_archimedes_depth(scene_runner):
     assert amp[-1] < 0.3 * amp[0]
     late = t >= 26
     assert abs(d[late].mean()) < 0.01 * rad                     # ... about the Archimedes depth
+    # the manifest reports the engine's passes at the end: one before the first step, then one every
+    # water_period steps (a PyRunner), not the build-time count
+    w, m = r.manifest["info"]["water"], r.manifest
+    assert w["passes"] == 1 + m["steps"] // w["K"], (w, m["steps"])
 
 
 def test_water_needs_untilted_gravity(scene_runner):
@@ -55,3 +59,4 @@ def test_water_restart_equals_uninterrupted(scene_runner):
     rest = scene_runner("block", *words, "t_end=0.4", "restart=1", sub="split")
     assert full.rc == 0 and half.rc == 0 and rest.rc == 0, rest.stderr
     assert rest.read("timeseries.csv") == full.read("timeseries.csv")
+    assert rest.manifest["info"]["water"]["passes"] == full.manifest["info"]["water"]["passes"]

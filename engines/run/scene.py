@@ -77,6 +77,10 @@ def main(scene, table, engines, build=None, summarize=None, check=None, argv=Non
         sys.exit(R.EXIT_UNSTABLE)         # the manifest says failed, and why
     if summarize:
         summarize(sim)
+    # the engines' counters at the end (passes, wall per pass, forces sent...): the reports the engines
+    # put into info when they were built hold their configuration and zero counts
+    for name, e in sim.engines.items():
+        run.info[name] = {**run.info.get(name, {}), **e.report()}
     run.finish()
     return sim
 
