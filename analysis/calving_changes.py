@@ -118,6 +118,20 @@ INTRO = {
 
 
 POOLED_MIN = 10     # fewest pieces a cell's pooled fit is shown for (choice: cells of 8-11 pieces fit to +-0.23-0.30)
+RANGE_S_HI = 8      # the pooled fit repeated over s >= 8 [particles] (choice: the page's fourth size bin, 8-15; Åström
+#                     et al. 2004 expect the grain size to distort the small-size end of Eq. 2)
+RANGE_BOOT = 100    # bootstrap samples of that range test (choice: p to about +-0.03 at p = 0.1; 1.5 s a cell and stage)
+
+
+def range_text(sample):
+    """'τ ± err (pieces; p)' of Eq. 2 over the pieces of s >= RANGE_S_HI and the range test's p, or '–'."""
+    if (np.asarray(sample) >= RANGE_S_HI).sum() < POOLED_MIN:
+        return "–"
+    try:
+        t = powerlaw_fit.range_test(sample, RANGE_S_HI, n_boot=RANGE_BOOT)
+    except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+        return "–"
+    return f"{t['high'].tau:.2f} ± {t['high'].tau_err:.2f} ({t['n_high']}; p {t['p']:.2g})"
 
 
 def change_text(p):
@@ -249,20 +263,26 @@ def render(results, others, page="changes"):
         lines += ["", "## Per cell: Eq. 2 over all its seeds' pieces", "",
                   "Each stage's pieces of every seed of the cell (s ≥ 2, each run's largest by mass left out) in one "
                   "maximum-likelihood fit: τ free (± standard error, pieces fitted) and the likelihood-ratio p of "
-                  "the paper's τ = (2D - 1)/D (1.5 in 2D; χ², 1 dof); none for fewer than " f"{POOLED_MIN} pieces.", "",
-                  "| damping | ε_c | change | seeds | τ early | LR p early | τ late | LR p late |", "|---|---|---|---|---|---|---|---|"]
+                  "the paper's τ = (2D - 1)/D (1.5 in 2D; χ², 1 dof); none for fewer than " f"{POOLED_MIN} pieces. "
+                  f"τ s ≥ {RANGE_S_HI}: the same fit over the pieces of s ≥ {RANGE_S_HI} only, and p the parametric "
+                  f"bootstrap's (powerlaw_fit.range_test, {RANGE_BOOT} samples) that one Eq. 2 from s = 2 gives a "
+                  "difference between the two τ as large as this one (a small p: the small pieces follow another "
+                  f"law); shown where {POOLED_MIN} pieces or more have s ≥ {RANGE_S_HI}.", "",
+                  f"| damping | ε_c | change | seeds | τ early | LR p early | τ early s ≥ {RANGE_S_HI} (p) | τ late | "
+                  f"LR p late | τ late s ≥ {RANGE_S_HI} (p) |", "|---|---|---|---|---|---|---|---|---|---|"]
         for (damp, eps, change), rs in pooled:
             cols = []
             for stage in ("early", "late"):
                 sample = np.concatenate([r[stage]["sample"] for r in rs])
                 if sample.size < POOLED_MIN:
-                    cols += [f"– ({sample.size})", "–"]
+                    cols += [f"– ({sample.size})", "–", "–"]
                     continue
                 try:
                     t = powerlaw_fit.exponent_test(sample, powerlaw_fit.theory_exponent(rs[0]["dim"]), 2)
                     cols += [f"{t['free'].tau:.2f} ± {t['free'].tau_err:.2f} ({sample.size})", f"{t['lr']['p_value']:.2g}"]
                 except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
                     cols += [f"– ({sample.size})", "–"]
+                cols.append(range_text(sample))
             lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | " + " | ".join(cols) + " |")
     spec = [r for r in results if "spectrum" in r]
     if spec:

@@ -462,3 +462,36 @@ def fit_spectrum(counts, tau0, s_min: int = 2) -> SpectrumFit:
         return SpectrumFit(**base, error=str(e))
     return SpectrumFit(**base, free=t["free"], fixed=t["fixed"], lr_statistic=t["lr"]["statistic"],
                        lr_p=t["lr"]["p_value"])
+
+
+def range_test(sample, s_hi: int, s_lo: int = 2, n_boot: int = 100, rng=1) -> dict:
+    """Whether one Eq. 2 describes ``sample`` (sizes >= s_lo) over its whole range: tau fitted freely over
+    s >= s_lo and over s >= s_hi only, their difference ``drop`` = tau_lo - tau_hi, and a parametric
+    bootstrap of that difference under the Eq. 2 fitted over s >= s_lo (``n_boot`` samples of the same
+    size drawn with :func:`sample_eq2`, each fitted both ways).  ``p`` is the fraction of bootstrap
+    differences at least as far from zero as the observed one (two-sided): a small p says the small
+    pieces (s_lo <= s < s_hi) follow another law than the large ones.  Bootstrap samples that cannot be
+    fitted are left out (``n_boot`` counts those used).  Raises ValueError when either range has fewer
+    than 3 pieces."""
+    s = np.asarray(sample, dtype=np.int64)
+    s = s[s >= s_lo]
+    hi = s[s >= s_hi]
+    if s.size < 3 or hi.size < 3:
+        raise ValueError(f"{s.size} pieces of s >= {s_lo}, {hi.size} of s >= {s_hi}")
+    low, high = fit_eq2(s, s_min=s_lo), fit_eq2(hi, s_min=s_hi)
+    drop = low.tau - high.tau
+    gen = np.random.default_rng(rng)
+    boot = []
+    for _ in range(int(n_boot)):
+        b = sample_eq2(low.tau, low.s0, s.size, s_min=s_lo, rng=gen)
+        bh = b[b >= s_hi]
+        if bh.size < 3:
+            continue
+        try:
+            boot.append(fit_eq2(b, s_min=s_lo).tau - fit_eq2(bh, s_min=s_hi).tau)
+        except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+            continue
+    boot = np.asarray(boot)
+    p = float((np.abs(boot) >= abs(drop)).sum() + 1) / (boot.size + 1) if boot.size else float("nan")
+    return {"low": low, "high": high, "n_low": int(s.size), "n_high": int(hi.size), "drop": float(drop),
+            "p": p, "n_boot": int(boot.size), "s_lo": int(s_lo), "s_hi": int(s_hi)}
