@@ -161,8 +161,14 @@ class Runs:
         made = sum(start - 1 <= os.path.getmtime(os.path.join(self.root, k, "manifest.json")) <= end + 1
                    for k in self.man)
         day = time.strftime("%Y-%m-%d", time.gmtime(end))
+        per = sorted(((sum(float(m.get("wall_s") or 0) for m in self.study(st).values()), st) for st in FIGURE_STUDIES),
+                     reverse=True)
+        core = sum(w for w, _ in per)
+        busy = core / ((end - start) * cores) if end > start and cores > 0 else float("nan")
         return (f"The last `make figures` took {(end - start) / 60:.1f} min wall on {cores:g} cores, {jobs:g} runs at "
-                f"a time ({day}), and made {made} of these {len(self.man)} runs.")
+                f"a time ({day}), and made {made} of these {len(self.man)} runs. The runs' own wall times sum to "
+                f"{core / 60:.1f} core-min (" + ", ".join(f"{st} {w / 60:.1f}" for w, st in per if w > 0)
+                + f"), the cores busy {100 * busy:.0f} % of the time.")
 
 
 # ------------------------------------------------------------------ formatting
