@@ -78,9 +78,11 @@ def main(scene, table, engines, build=None, summarize=None, check=None, argv=Non
     if summarize:
         summarize(sim)
     # the engines' counters at the end (passes, wall per pass, forces sent...): the reports the engines
-    # put into info when they were built hold their configuration and zero counts
+    # put into info when they were built hold their configuration and zero counts (an engine without a
+    # report, fracture_start, writes its own info when it acts)
     for name, e in sim.engines.items():
-        run.info[name] = {**run.info.get(name, {}), **e.report()}
+        if hasattr(e, "report"):
+            run.info[name] = {**run.info.get(name, {}), **e.report()}
     run.finish()
     return sim
 
