@@ -77,7 +77,7 @@ def spectrum(counts, masses, tau0):
     nums["sample"] = sample
     try:
         nums["test"] = powerlaw_fit.exponent_test(sample, tau0, S_MIN)
-    except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+    except powerlaw_fit.FIT_ERRORS:
         nums["test"] = None
     return nums
 
@@ -114,7 +114,7 @@ def pooled(results, group, j):
             "t": sorted({round(r["spectra"][j]["t"], 2) for r in rs})}
     try:
         return {**base, **powerlaw_fit.exponent_test(sample, powerlaw_fit.theory_exponent(group[0]), S_MIN)}
-    except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+    except powerlaw_fit.FIT_ERRORS:
         return {**base, "free": None}
 
 

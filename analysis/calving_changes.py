@@ -129,7 +129,7 @@ def range_text(sample):
         return "–"
     try:
         t = powerlaw_fit.range_test(sample, RANGE_S_HI, n_boot=RANGE_BOOT)
-    except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+    except powerlaw_fit.FIT_ERRORS:
         return "–"
     return f"{t['high'].tau:.2f} ± {t['high'].tau_err:.2f} ({t['n_high']}; p {t['p']:.2g})"
 
@@ -280,7 +280,7 @@ def render(results, others, page="changes"):
                 try:
                     t = powerlaw_fit.exponent_test(sample, powerlaw_fit.theory_exponent(rs[0]["dim"]), 2)
                     cols += [f"{t['free'].tau:.2f} ± {t['free'].tau_err:.2f} ({sample.size})", f"{t['lr']['p_value']:.2g}"]
-                except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+                except powerlaw_fit.FIT_ERRORS:
                     cols += [f"– ({sample.size})", "–"]
                 cols.append(range_text(sample))
             lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | " + " | ".join(cols) + " |")

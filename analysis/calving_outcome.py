@@ -96,7 +96,7 @@ def free_fit(counts, masses=None):
         return None
     try:
         f = powerlaw_fit.fit_eq2(powerlaw_fit.fit_sample(counts, masses, s_min=2), s_min=2)
-    except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+    except powerlaw_fit.FIT_ERRORS:
         return None
     return {"tau": f.tau, "tau_err": f.tau_err, "s0": f.s0, "s0_err": f.s0_err, "n": f.n, "model": f.model}
 

@@ -38,6 +38,7 @@ _CUT = 60.0                # tail truncated where beta * s > _CUT (+ margin for 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 _PANELS_PER_DECADE = 2
 _S_CAP = 2.0**62           # sample_eq2 clips draws here (int64 range)
+FIT_ERRORS = (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError)   # how a fit of a sample fails
 
 
 def theory_exponent(D) -> float:
@@ -489,7 +490,7 @@ def range_test(sample, s_hi: int, s_lo: int = 2, n_boot: int = 100, rng=1) -> di
             continue
         try:
             boot.append(fit_eq2(b, s_min=s_lo).tau - fit_eq2(bh, s_min=s_hi).tau)
-        except (ValueError, RuntimeError, FloatingPointError, np.linalg.LinAlgError):
+        except FIT_ERRORS:
             continue
     boot = np.asarray(boot)
     p = float((np.abs(boot) >= abs(drop)).sum() + 1) / (boot.size + 1) if boot.size else float("nan")
