@@ -18,10 +18,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from analysis.fragments import (  # noqa: E402
     fragment_labels, fragment_sizes, fragments_from_snapshot, log_binned_distribution)
 from analysis.run_folder import RunFolder, RunFolderError, read_snapshot, split_argv  # noqa: E402
-from analysis import powerlaw_fit  # noqa: E402
 from engines.model.graph import components  # noqa: E402
 from analysis.powerlaw_fit import (  # noqa: E402
-    fit_eq2, fit_power_law, likelihood_ratio_test, sample_eq2, theory_exponent)
+    fit_eq2, fit_power_law, likelihood_ratio_test, range_test, sample_eq2, theory_exponent)
 
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -357,12 +356,12 @@ def test_range_test_keeps_one_eq2_and_flags_steep_small_pieces():
     """Samples of known laws: one Eq. 2 (tau 1.5, s0 1000) over its whole range is not flagged; the
     same bergs with as many pieces again from a steep power law (tau 3, grain-scale debris) are, and
     the fit over s >= 8 finds the bergs' 1.5 within its error."""
-    one = powerlaw_fit.sample_eq2(1.5, 1000.0, 300, s_min=2, rng=11)
-    t = powerlaw_fit.range_test(one, 8, n_boot=60, rng=2)
+    one = sample_eq2(1.5, 1000.0, 300, s_min=2, rng=11)
+    t = range_test(one, 8, n_boot=60, rng=2)
     assert t["p"] > 0.1 and abs(t["drop"]) < 3 * t["high"].tau_err, t
-    debris = powerlaw_fit.sample_eq2(3.0, np.inf, 300, s_min=2, rng=12)
-    t = powerlaw_fit.range_test(np.concatenate([one, debris]), 8, n_boot=60, rng=2)
+    debris = sample_eq2(3.0, np.inf, 300, s_min=2, rng=12)
+    t = range_test(np.concatenate([one, debris]), 8, n_boot=60, rng=2)
     assert t["p"] < 0.05 and t["drop"] > 0.2, t
     assert abs(t["high"].tau - 1.5) < 2 * t["high"].tau_err, t
     with pytest.raises(ValueError):
-        powerlaw_fit.range_test(np.array([2, 3, 9, 10]), 8)
+        range_test(np.array([2, 3, 9, 10]), 8)

@@ -1,6 +1,6 @@
 """When the calving runs make their small pieces: for each run folder given, at every snapshot, the bonds
 broken since the first snapshot and the pieces besides the largest, counted as singles, pieces of 2-7
-particles and pieces of 8 or more (analysis/fragments.fragments_from_snapshot).
+particles and pieces of 8 or more (analysis/fragments.fragments_of).
 
     /usr/bin/python3 docs/experiments/calving_piece_classes.py RUN [RUN ...]
 
@@ -12,22 +12,24 @@ secondary break-ups, not by new bergs.
 import os
 import sys
 
-import numpy as np
 import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-from analysis import fragments  # noqa: E402
+from analysis import fragments, powerlaw_fit  # noqa: E402
+from analysis.run_folder import read_snapshot  # noqa: E402
 
 
 def classes(run):
-    """[(t, bonds broken, singles, pieces 2-7, pieces >= 8)] per snapshot of ``run``, the largest piece left out."""
+    """[(t, bonds broken, singles, pieces 2-7, pieces >= 8)] per snapshot of ``run``, the largest piece (by mass)
+    left out as the pages' fits leave it out (powerlaw_fit.fit_sample)."""
     snap = os.path.join(run, "snapshots")
     idx = pd.read_csv(os.path.join(snap, "snapshots.csv"))
     out, nb0 = [], None
     for _, row in idx.iterrows():
-        fr = fragments.fragments_from_snapshot(os.path.join(snap, row["particles"]), os.path.join(snap, row["bonds"]))
-        c = np.sort(fr.counts)[::-1][1:]
-        nb = len(pd.read_csv(os.path.join(snap, row["bonds"])))
+        sn = read_snapshot(os.path.join(snap, row["particles"]), os.path.join(snap, row["bonds"]))
+        fr = fragments.fragments_of(sn)
+        c = powerlaw_fit.fit_sample(fr.counts, fr.masses, s_min=1)
+        nb = len(sn.bonds)
         nb0 = nb if nb0 is None else nb0
         out.append((float(row["t"]), nb0 - nb, int((c == 1).sum()), int(((c >= 2) & (c < 8)).sum()), int((c >= 8).sum())))
     return out
