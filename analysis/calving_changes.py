@@ -191,6 +191,7 @@ def analyse(run):
     r["wall_s"] = run.manifest.get("wall_s")
     r["speed"] = rms_speed(run)
     r["criteria"] = co.paper_criteria(r)
+    r["criteria_mid"] = co.paper_criteria(r, early="mid")
     r["dim"] = int(run.params["dim"])
     if any(x["class"] in ("calving", "partial") for x in r["sequence"]):
         t = r["peak"]["t"] if r["peak"]["berg_fraction"] > 0 else r["late"]["t"]
@@ -213,6 +214,11 @@ def run_numbers(r):
             "criteria": {k: bool(met) for k, (met, _) in r["criteria"].items()}}
 
 
+def mid_text(mid):
+    """'τ ± err (s0, n) (t s)' of the mid-event stage, or '–' where the run has none."""
+    return "–" if mid is None else f"{co._fit_text(mid['fit'])} ({mid['t']:.3g} s)"
+
+
 def sort_key(r):
     return (r["damping"].startswith("dashpot"), r["damping"], r["eps_c"], r["change"] != "none (paper)", r["change"],
             r["seed"])
@@ -228,14 +234,16 @@ def render(results, others, page="changes"):
              f"{T['calving_singles']:.0%}; **arrest** largest > {T['arrest_largest']:.0%} and < "
              f"{T['calving_bergs']} bergs; **partial** otherwise. Mass fractions are of the run's own block (a "
              "notch removes particles). τ: Eq. 2's free exponent over s ≥ 2 without the largest piece (± standard "
-             "error; s0 in particles, n fragments fitted). Sequence: the class at every snapshot; most bergs: "
+             "error; s0 in particles, n fragments fitted). τ mid: the same fit at the snapshot nearest the time "
+             f"the run has broken {co.MID_EVENT_FRACTION:.0%} of its final broken bonds (t: that snapshot's time; "
+             "– where no bond broke). Sequence: the class at every snapshot; most bergs: "
              "the snapshot with the largest berg mass (t: bergs, their mass, singles' mass). Wall: the run's "
              "wall time on one core of a shared machine. Speed: the particles' rms speed √(2 E_kin / M), its "
              "peak and its mean after 2 s.", "",
              "| damping | ε_c | change | seed | particles | class early | class late | bonds broken | first crack (s) "
-             "| duration (s) | bergs late (mass) | singles late | largest late | τ early | τ late | sequence "
+             "| duration (s) | bergs late (mass) | singles late | largest late | τ early | τ mid (t) | τ late | sequence "
              "| most bergs (t: n, mass, singles) | speed peak, mean (m/s) | wall (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         e, la = r["early"], r["late"]
         wall = "–" if r["wall_s"] is None else f"{r['wall_s']:.0f}"
@@ -245,7 +253,8 @@ def render(results, others, page="changes"):
                      f"{e['class']} ({e['t']:.3g} s) | {la['class']} | {r['bonds_broken']}/{r['bonds_initial']} | "
                      f"{co._f(r['first_crack_s'], '.3g')} | {co._f(r['duration_s'], '.3g')} | {la['bergs']} "
                      f"({la['berg_fraction']:.1%}) | {la['singles_fraction']:.1%} | {la['largest_fraction']:.1%} | "
-                     f"{co._fit_text(e['fit'])} | {co._fit_text(la['fit'])} | {co.seq_text(r['sequence'])} | "
+                     f"{co._fit_text(e['fit'])} | {mid_text(r['mid'])} | {co._fit_text(la['fit'])} | "
+                     f"{co.seq_text(r['sequence'])} | "
                      f"{co.peak_text(r['peak'])} | {speed} | {wall} |")
     cells = OrderedDict()
     for r in results:
@@ -268,12 +277,13 @@ def render(results, others, page="changes"):
                   f"bootstrap's (powerlaw_fit.range_test, {RANGE_BOOT} samples) that one Eq. 2 from s = 2 gives a "
                   "difference between the two τ as large as this one (a small p: the small pieces follow another "
                   f"law); shown where {POOLED_MIN} pieces or more have s ≥ {RANGE_S_HI}.", "",
-                  f"| damping | ε_c | change | seeds | τ early | LR p early | τ early s ≥ {RANGE_S_HI} (p) | τ late | "
-                  f"LR p late | τ late s ≥ {RANGE_S_HI} (p) |", "|---|---|---|---|---|---|---|---|---|---|"]
+                  f"| damping | ε_c | change | seeds | τ early | LR p early | τ early s ≥ {RANGE_S_HI} (p) | τ mid | "
+                  f"LR p mid | τ mid s ≥ {RANGE_S_HI} (p) | τ late | LR p late | τ late s ≥ {RANGE_S_HI} (p) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for (damp, eps, change), rs in pooled:
             cols = []
-            for stage in ("early", "late"):
-                sample = np.concatenate([r[stage]["sample"] for r in rs])
+            for stage in ("early", "mid", "late"):
+                sample = np.concatenate([np.zeros(0, np.int64)] + [r[stage]["sample"] for r in rs if r[stage]])
                 if sample.size < POOLED_MIN:
                     cols += [f"– ({sample.size})", "–", "–"]
                     continue
@@ -307,6 +317,24 @@ def render(results, others, page="changes"):
                      + f" | {'✓' if all(ok for ok, _ in c.values()) else '✗'} |")
     full = [r["name"] for r, c in crit if all(ok for ok, _ in c.values())]
     lines += ["", f"Runs meeting every criterion: {len(full)} of {len(results)}" + (": " + ", ".join(full) if full else ".")]
+    mid = [r["name"] for r in results if all(ok for ok, _ in r["criteria_mid"].values())]
+    lines += ["", f"With the mid-event stage (τ mid) in place of the early one: {len(mid)} of {len(results)}"
+              + (": " + ", ".join(mid) if mid else ".")]
+    multi = [(key, rs) for key, rs in cells.items() if len(rs) > 1]
+    if multi and names:
+        lines += ["", "### Per cell: seeds meeting each criterion", "",
+                  "Seeds of the cell that crack (break a bond), that meet each criterion, every one (all), and every "
+                  "one with the mid-event stage as the early one (all, mid).", "",
+                  "| damping | ε_c | change | seeds | crack | " + " | ".join(names) + " | all | all, mid |",
+                  "|---|---|---|---|---|" + "---|" * (len(names) + 2)]
+        for (damp, eps, change), rs in multi:
+            n = len(rs)
+            met = [sum(r["criteria"][k][0] for r in rs) for k in names]
+            full_n = sum(all(ok for ok, _ in r["criteria"].values()) for r in rs)
+            mid_n = sum(all(ok for ok, _ in r["criteria_mid"].values()) for r in rs)
+            lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | "
+                         f"{sum(r['bonds_broken'] > 0 for r in rs)}/{n} | " + " | ".join(f"{m}/{n}" for m in met)
+                         + f" | {full_n}/{n} | {mid_n}/{n} |")
     calving = [r for r in results if any(x["class"] == "calving" for x in r["sequence"])]
     lines += ["", f"Runs classified calving at any snapshot: {len(calving)} of {len(results)}"
               + (": " + ", ".join(r["name"] for r in calving) if calving else ".")]

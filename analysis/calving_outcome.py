@@ -5,7 +5,9 @@
 
 RUN are output folders of ``yade_scripts/calving.py``.  For each complete run the fragments
 (connected components of the intact-bond graph, analysis/fragments.py) of two snapshots are
-classified: *early*, the snapshot nearest the run's ``early_time``, and *late*, the last one.
+classified: *early*, the snapshot nearest the run's ``early_time``, and *late*, the last one.  A third
+stage, *mid*, is the snapshot nearest the time the run has broken half of its final broken bonds
+(``MID_EVENT_FRACTION``; none where no bond broke): the issue's criteria keep ``early``.
 Masses are the particles' masses (kg), so mass fractions are of the whole block.
 
 Classes (thresholds ``THRESHOLDS``; "bergs" are the pieces of >= 10 particles besides the largest):
@@ -157,7 +159,27 @@ def analyse_run(run):
     for label, k in (("early", run.nearest_snapshot(p["early_time"])), ("late", len(run) - 1)):
         fr = fragments.fragments_of(run.snapshot(k))
         out[label] = {"t": run.snapshot_time(k), **analyse_spectrum(fr.counts, fr.masses)}
+    t_mid = mid_event_time(t, broken)
+    out["mid"] = None
+    if t_mid is not None:
+        k = run.nearest_snapshot(t_mid)
+        fr = fragments.fragments_of(run.snapshot(k))
+        out["mid"] = {"t": run.snapshot_time(k), "t_target": t_mid, **analyse_spectrum(fr.counts, fr.masses)}
     return out
+
+
+MID_EVENT_FRACTION = 0.5   # the mid-event stage: where the run has broken this share of its final broken bonds
+#                            (choice: "early during the calving event", Sect. 3, tied to each run's own progress
+#                            instead of one clock time for runs whose events start 0.2-4 s apart)
+
+
+def mid_event_time(t, broken):
+    """The first time [s] of ``t`` at which ``broken`` (bonds broken so far, rising) reaches
+    MID_EVENT_FRACTION of its last value; None where no bond broke."""
+    broken = np.asarray(broken)
+    if broken.size == 0 or broken[-1] <= 0:
+        return None
+    return float(np.asarray(t)[np.argmax(broken >= MID_EVENT_FRACTION * broken[-1])])
 
 
 # ------------------------------------------------------------------ the page
@@ -168,11 +190,12 @@ PAPER = {                    # issue 16's target: the paper's Fig. 2 event and F
 }
 
 
-def paper_criteria(r):
+def paper_criteria(r, early="early"):
     """Issue 16's criteria for the paper's event, each as (met, value text), for one analyse_run result:
     first crack within PAPER's second of fracture being live, a calving duration in 10-20 s, at the end at
     least 5 bergs (pieces of >= 10 particles besides the largest) holding >= 20 % of the mass and single
-    particles <= 20 %, and Eq. 2's free exponent within 1.5 +- 0.3 both early and late."""
+    particles <= 20 %, and Eq. 2's free exponent within 1.5 +- 0.3 both early and late.  ``early="mid"``
+    takes the mid-event stage as the early one (not met where the run has none)."""
     T, P = THRESHOLDS, PAPER
     first = r.get("first_crack_after_start_s", r["first_crack_s"])
     dur, la = r["duration_s"], r["late"]
@@ -182,8 +205,8 @@ def paper_criteria(r):
            "≥ 5 bergs, ≥ 20 %": (la["bergs"] >= T["calving_bergs"] and la["berg_fraction"] >= T["calving_berg_mass"],
                                  f"{la['bergs']}, {la['berg_fraction']:.0%}"),
            "singles ≤ 20 %": (la["singles_fraction"] <= T["calving_singles"], f"{la['singles_fraction']:.0%}")}
-    for label in ("early", "late"):
-        fit = r[label]["fit"]
+    for label, stage in (("early", early), ("late", "late")):
+        fit = r[stage]["fit"] if r.get(stage) else None
         ok = fit is not None and P["tau"][0] <= fit["tau"] <= P["tau"][1]
         out[f"τ {label} in 1.5 ± 0.3"] = (ok, "–" if fit is None else f"{fit['tau']:.2f} ± {_f(fit['tau_err'])}")
     return out

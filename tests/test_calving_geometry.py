@@ -196,3 +196,38 @@ def test_changes_page_bins_and_names():
     assert cc.change_text({"water_level": 10.0}) == "water 10 m deep"
     assert cc.change_text({"bed_drop_x": 6.0, "bed_drop_depth": 10.0, "strength_weibull": 1.5}) == \
         "bed drop 6 m, 10 m deeper, strengths Weibull m = 1.5"
+
+
+def _page_result(seed, groups, first=0.2, duration=15.0, broken=500):
+    """One run's result as analysis/calving_changes.analyse builds it, from (size, how many) groups
+    (every particle 1 kg) used at every stage."""
+    from analysis import calving_outcome as co
+    c = np.concatenate([np.full(k, s, dtype=np.int64) for s, k in groups])
+    spec = co.analyse_spectrum(c, c.astype(float))
+    r = {"name": f"run{seed}", "damping": "D=0.258", "eps_c": 2e-4, "change": "bed drop", "seed": seed, "dim": 2,
+         "particles": int(c.sum()), "bonds_broken": broken, "bonds_initial": 3000, "first_crack_s": first,
+         "duration_s": duration, "speed": None, "wall_s": 1.0, "early": {"t": 5.0, **spec},
+         "mid": {"t": 7.0, **spec} if broken else None, "late": {"t": 20.0, **spec}}
+    r["sequence"] = [{"t": 20.0, **spec}]
+    r["peak"] = r["sequence"][0]
+    r["criteria"] = co.paper_criteria(r)
+    r["criteria_mid"] = co.paper_criteria(r, early="mid")
+    return r
+
+
+def test_changes_page_counts_each_cells_seeds_per_criterion():
+    """The per-cell criteria table counts, per criterion, the seeds whose own row meets it (the rows are
+    the issue's six criteria): a seed that calves with Eq. 2's 1.5, one whose block stays whole, and one
+    that calves too fast."""
+    from analysis import calving_changes as cc
+    calving = ((700, 1),) + tuple((s, max(1, int(round(400 * s ** -1.5)))) for s in range(2, 60))
+    whole = ((1000, 1),)
+    rs = [_page_result(1, calving), _page_result(2, whole, first=None, duration=None, broken=0),
+          _page_result(3, calving, duration=6.0)]
+    assert all(ok for ok, _ in rs[0]["criteria"].values())            # the synthetic event meets every one
+    page = cc.render(rs, [], page="overhang")
+    head, row = [ln for ln in page.split("### Per cell: seeds meeting each criterion")[1].splitlines()
+                 if ln.startswith("| ")][:2]
+    cells = dict(zip([c.strip() for c in head.strip("|").split("|")], [c.strip() for c in row.strip("|").split("|")]))
+    assert cells["crack"] == "2/3" and cells["first crack ≤ 1 s"] == "2/3" and cells["duration 10-20 s"] == "1/3"
+    assert cells["singles ≤ 20 %"] == "3/3" and cells["all"] == "1/3" and cells["all, mid"] == "1/3"

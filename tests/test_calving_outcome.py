@@ -96,6 +96,21 @@ def test_paper_criteria_are_the_issues_numbers():
     assert failed(tau_late=1.81) == ["τ late in 1.5 ± 0.3"] and failed(tau_late=1.2) == []
 
 
+def test_mid_event_stage_is_half_the_final_broken_bonds():
+    """The mid-event time: the first row at which half of the run's final broken bonds are broken; none
+    without a break.  The criteria with ``early="mid"`` judge that stage's exponent, not met without it."""
+    t = np.arange(7) * 0.5
+    assert co.mid_event_time(t, [0, 0, 10, 40, 49, 50, 100]) == 2.5
+    assert co.mid_event_time(t, [0, 3, 3, 3, 3, 3, 3]) == 0.5           # one burst: at its first row
+    assert co.mid_event_time(t, np.zeros(7)) is None
+    r = _result(tau_early=2.5)
+    r["mid"] = {"fit": {"tau": 1.4, "tau_err": 0.2}}
+    assert all(met for met, _ in co.paper_criteria(r, early="mid").values())
+    assert not co.paper_criteria(r)["τ early in 1.5 ± 0.3"][0]
+    r["mid"] = None
+    assert [k for k, (met, _) in co.paper_criteria(r, early="mid").items() if not met] == ["τ early in 1.5 ± 0.3"]
+
+
 def test_command_line_on_a_small_run(tmp_path):
     r = run_scene("calving", tmp_path / "run", "Lx=12", "Lz=12", "water_level=8", "eps_c=3e-5",
                   "local_damping=0.03", "t_end=0.6", "early_time=0.3", "snapshots=[0,0.3]")
