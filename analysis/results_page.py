@@ -675,7 +675,8 @@ def calving_changes(report, name="calving_changes"):
         def label(change, eps):
             parts = change.split(", ")
             drop = [x.split(",")[0].replace("bed drop", "overhang") for x in parts if x.startswith("bed drop")]
-            rest = [x for x in parts if x.startswith(("block", "a =", "settled", "shear strength", "porosity"))]
+            rest = [x for x in parts if x.startswith(("block", "a =", "settled", "shear strength", "porosity",
+                                                      "contacts"))]
             return ", ".join((drop or ["no overhang"]) + rest + [f"ε_c {eps_text(eps)}"])
         head = []
         for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: (kv[0][2], kv[0][0])):

@@ -60,7 +60,9 @@ def test_overhang_row_names_the_overhang_and_counts_the_criteria(tmp_path):
                      "arrest"), criteria=crit(1)),
             dict(run("bed drop 12 m, 10 m deeper, a = 0.5 m", "D=0.258", 2e-4, 1, "calving", True), criteria=crit(6)),
             dict(run("bed drop 15 m, 10 m deeper, block 60 m long", "D=0.258 (from C')", 3e-4, 1, "arrest"),
-                 criteria=crit(0))]
+                 criteria=crit(0)),
+            dict(run("bed drop 15 m, 10 m deeper, contacts × 0.3, block 60 m long", "D=0.258 (from C')", 3e-4, 1,
+                     "partial"), criteria=crit(3))]
     (tmp_path / "calving_overhang.json").write_text(json.dumps({"runs": runs}))
     _, status = RP.calving_changes(str(tmp_path), "calving_overhang")
     head = status[0][1].split("; ")
@@ -68,4 +70,5 @@ def test_overhang_row_names_the_overhang_and_counts_the_criteria(tmp_path):
     assert "overhang 15 m, ε_c 3e-4: PC (2/4 of 6 criteria)" in head
     assert "overhang 15 m, settled (fracture from 10 s), ε_c 3e-4: A (1 of 6 criteria)" in head
     assert "overhang 15 m, block 60 m long, ε_c 3e-4: A (0 of 6 criteria)" in head
-    assert status[0][3] == "2 of 5 runs calve at some snapshot, 1 meet every criterion"
+    assert "overhang 15 m, contacts × 0.3, block 60 m long, ε_c 3e-4: P (3 of 6 criteria)" in head   # its own cell
+    assert status[0][3] == "2 of 6 runs calve at some snapshot, 1 meet every criterion"
