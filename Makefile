@@ -187,10 +187,10 @@ mpy-pyrunner: setup
 	mpiexec --allow-run-as-root --oversubscribe -n 3 $(PY) docs/experiments/mpy_pyrunner.py
 
 # ---------------------------------------------------------------- Figs. 2 and 3A: calving (issue 4)
-# make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py at the paper's eps_c = 2e-4
-# and start, a 60 m block whose front 15 m stands over a floor 10 m deeper, in 20 m of water, 20 s), then the
-# snapshots (first seed) and the fragment spectra with the Eq. 2 fits (table runs/calving/fits.md).  Measured:
-# 180-210 s per run on one core (make calving-overhang's same cell).
+# make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py at eps_c = 2.25e-4, inside
+# the paper's range, and the paper's start, a 60 m block whose front 15 m stands over a floor 10 m deeper, in 20 m
+# of water, 20 s), then the snapshots (first seed) and the fragment spectra with the Eq. 2 fits (table
+# runs/calving/fits.md).  Measured: 190-280 s per run on one core (make calving-overhang's same cell, seeds 1-12).
 CALVING_RUNS := $(RUNS)/calving/seed1 $(RUNS)/calving/seed2 $(RUNS)/calving/seed3
 .PHONY: fig2 fig3a
 fig2: $(FIG)/fig2_calving.png
