@@ -158,15 +158,18 @@ class Runs:
             start, end, jobs, cores = (float(t[k]) for k in ("start", "end", "jobs", "cores"))
         except (KeyError, TypeError, ValueError):
             raise BadInput(f"{p}: needs numbers start, end, jobs, cores") from None
-        made = sum(start - 1 <= os.path.getmtime(os.path.join(self.root, k, "manifest.json")) <= end + 1
-                   for k in self.man)
+        mine = {k for k in self.man
+                if start - 1 <= os.path.getmtime(os.path.join(self.root, k, "manifest.json")) <= end + 1}
         day = time.strftime("%Y-%m-%d", time.gmtime(end))
-        per = sorted(((sum(float(m.get("wall_s") or 0) for m in self.study(st).values()), st) for st in FIGURE_STUDIES),
-                     reverse=True)
+        # the core time of the runs it made only: a run made since, elsewhere or beside other work, is not its cost
+        per = sorted(((sum(float(m.get("wall_s") or 0) for k, m in self.study(st).items() if k in mine), st)
+                      for st in FIGURE_STUDIES), reverse=True)
         core = sum(w for w, _ in per)
         busy = core / ((end - start) * cores) if end > start and cores > 0 else float("nan")
+        whose = ("The runs' own wall times" if len(mine) == len(self.man)
+                 else f"The own wall times of the {len(mine)} runs it made")
         return (f"The last `make figures` took {(end - start) / 60:.1f} min wall on {cores:g} cores, {jobs:g} runs at "
-                f"a time ({day}), and made {made} of these {len(self.man)} runs. The runs' own wall times sum to "
+                f"a time ({day}), and made {len(mine)} of these {len(self.man)} runs. {whose} sum to "
                 f"{core / 60:.1f} core-min (" + ", ".join(f"{st} {w / 60:.1f}" for w, st in per if w > 0)
                 + f"), the cores busy {100 * busy:.0f} % of the time.")
 

@@ -39,8 +39,8 @@ def test_status_block_states_the_last_make_figures(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "took 17.2 min wall on 2 cores, 2 runs at a time" in text, text
     assert "made 1 of these 2 runs" in text, text
-    # the two runs' own 10 s each: 20 core-s over 1032 s on 2 cores
-    assert "wall times sum to 0.3 core-min (glen 0.3), the cores busy 1 % of the time" in text, text
+    # only the run it made counts: its own 10 s over 1032 s on 2 cores
+    assert "The own wall times of the 1 runs it made sum to 0.2 core-min (glen 0.2), the cores busy 0 % of the time" in text, text
 
 
 def test_no_timing_file_no_sentence(tmp_path):
