@@ -149,22 +149,20 @@ def analyse_run(run):
         before = t <= fs + 1e-9
         if before.any() and ek[before].max() > 0:
             out["ekin_release_ratio"] = float(ek[np.argmin(np.abs(t - fs))] / ek[before].max())
+    frs = [fragments.fragments_of(run.snapshot(k)) for k in range(len(run))]   # each snapshot read once
     seq = []
-    for k in range(len(run)):             # every snapshot: the class sequence and the most berg-rich moment
-        fr = fragments.fragments_of(run.snapshot(k))
+    for k, fr in enumerate(frs):          # every snapshot: the class sequence and the most berg-rich moment
         nums = spectrum_numbers(fr.counts, fr.masses)
         seq.append({"t": run.snapshot_time(k), "class": classify(nums), **nums})
     out["sequence"] = seq
     out["peak"] = max(seq, key=lambda x: (x["berg_fraction"], -x["t"]))
     for label, k in (("early", run.nearest_snapshot(p["early_time"])), ("late", len(run) - 1)):
-        fr = fragments.fragments_of(run.snapshot(k))
-        out[label] = {"t": run.snapshot_time(k), **analyse_spectrum(fr.counts, fr.masses)}
+        out[label] = {"t": run.snapshot_time(k), **analyse_spectrum(frs[k].counts, frs[k].masses)}
     t_mid = mid_event_time(t, broken)
     out["mid"] = None
     if t_mid is not None:
         k = run.nearest_snapshot(t_mid)
-        fr = fragments.fragments_of(run.snapshot(k))
-        out["mid"] = {"t": run.snapshot_time(k), "t_target": t_mid, **analyse_spectrum(fr.counts, fr.masses)}
+        out["mid"] = {"t": run.snapshot_time(k), "t_target": t_mid, **analyse_spectrum(frs[k].counts, frs[k].masses)}
     return out
 
 
