@@ -159,6 +159,8 @@ def change_text(p):
         parts.append(f"crevasse {p['crevasse_x']:g} m behind the front, {p['crevasse_depth']:g} m deep")
     if float(p.get("fracture_start", 0.0) or 0.0) > 0:
         parts.append(f"settled (fracture from {float(p['fracture_start']):g} s)")
+    if p.get("fracture_rule", "yade") == "hidem":
+        parts.append(f"HiDEM's rule (stretch + {float(p.get('bend_arm', 0.05)):g} m × bending, no shear)")
     return ", ".join(parts) if parts else "none (paper)"
 
 

@@ -196,6 +196,9 @@ def test_changes_page_bins_and_names():
     assert cc.change_text({"water_level": 10.0}) == "water 10 m deep"
     assert cc.change_text({"bed_drop_x": 6.0, "bed_drop_depth": 10.0, "strength_weibull": 1.5}) == \
         "bed drop 6 m, 10 m deeper, strengths Weibull m = 1.5"
+    assert cc.change_text({"fracture_rule": "yade"}) == "none (paper)"
+    assert cc.change_text({"fracture_rule": "hidem", "bend_arm": 0.05}) == \
+        "HiDEM's rule (stretch + 0.05 m × bending, no shear)"
 
 
 def _page_result(seed, groups, first=0.2, duration=15.0, broken=500):

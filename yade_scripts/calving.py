@@ -14,7 +14,8 @@ Choices the paper does not state are parameters with their defaults below (ice
 from C' with damp_gravity=1, mud springs 1e8 / 1e7 N/m, friction 1.0); the
 measurements behind them: docs/scene_choices.md.  ``fracture_start`` > 0 gives the
 settled start: the bonds cannot break before that time (engines/yade/fracture_start.py);
-the default 0 is the paper's start, fracture live from t = 0.
+the default 0 is the paper's start, fracture live from t = 0.  ``fracture_rule=hidem`` breaks bonds by
+HiDEM's stretch-plus-bending rule instead of YADE's tension-or-shear law (engines/yade/bending_fracture.py).
 
 Changes to the paper's geometry (issue 16; the defaults leave the block as the paper
 draws it): ``notch_depth`` x ``notch_height`` cuts a waterline notch into the front
@@ -32,11 +33,11 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines.run import params, scene  # noqa: E402
 from engines.run.params import ParamError  # noqa: E402
-from engines.yade import bed_drop, contacts, dashpot, fracture_start, water  # noqa: E402
+from engines.yade import bed_drop, bending_fracture, contacts, dashpot, fracture_start, water  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.WATER
                       + ["early_time", "fracture_start", "notch_depth", "notch_height", "bed_drop_x",
-                         "bed_drop_depth", "crevasse_x", "crevasse_depth", "contact_stiffness"],
+                         "bed_drop_depth", "crevasse_x", "crevasse_depth", "contact_stiffness", "fracture_rule", "bend_arm"],
                       Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
                       damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
                       prestress="cryostatic", water_level=20.0,
@@ -56,6 +57,8 @@ def check(vals):
                          "splits the block)")
     if vals["bed_drop_x"] > 0 and vals["floor"] == "none":
         raise ParamError("bed_drop_x", "needs a floor (floor=none has none to drop)")
+    if vals["fracture_rule"] == "hidem" and vals["dim"] != 2:
+        raise ParamError("fracture_rule", "hidem reads the particles' rotations about y: 2D scenes only (dim=2)")
 
 
 def build(sim):
@@ -71,7 +74,8 @@ def engines(sim):
     return [
         b.resetter,              # ForceResetter
         b.collider,              # InsertionSortCollider: spheres and floor boxes
-        fracture_start.engine(sim),  # PyRunner: bonds unbreakable until fracture_start (None when it is 0)
+        fracture_start.engine(sim),  # PyRunner: bonds unbreakable until fracture_start (None when it is 0 or under hidem)
+        bending_fracture.engine(sim),  # PyRunner: HiDEM's stretch-plus-bending rule (None unless fracture_rule=hidem)
         b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
         dashpot.engine(sim),     # PyRunner: C' on relative velocities (None unless dashpot=1), before the integrator
         b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping

@@ -337,6 +337,13 @@ P("early_time", float, 2.0, "s", "calving: time of the early fragment-size distr
 P("fracture_start", float, 0.0, "s", "calving: bonds cannot break before this time (the block settles "
   "elastically first), then they get their real strengths at once (engines/yade/fracture_start.py); "
   "0 = fracture live from t = 0", "paper Sect. 3 / HiDEM fractime (choice)", lo=0, hi=1e9)
+P("fracture_rule", str, "yade", "-", "calving: how a bond breaks: yade (YADE's fragile cohesive law: tension beyond "
+  "eps_c a, shear beyond shear_strength_ratio of it, never by bending) or hidem (stretch + bend_arm |relative rotation| "
+  "beyond eps_c a, no shear term, compression protects: engines/yade/bending_fracture.py, a Python pass every step; "
+  "2D only)", "paper Sect. 2 (beams that break when stretched or bent); joeatodd/HiDEM src/wave2.f90",
+  choices=("yade", "hidem"))
+P("bend_arm", float, 0.05, "m", "calving, fracture_rule=hidem: the length that turns a bond's bending angle into load, "
+  "beside its stretch", "joeatodd/HiDEM src/wave2.f90 (LOAD = (DL - L) + 0.05 MAXV, lengths in m)", lo=0, hi=100)
 P("notch_depth", float, 0.0, "m", "calving: horizontal depth of a waterline notch cut into the front (+x) face: "
   "particles less than this behind the face and less than notch_height/2 from water_level are removed before "
   "bonding (engines/model/front.py; 0 = no notch)", "choice (issue 16: melt undercutting at the waterline of "

@@ -94,7 +94,7 @@ def engine(sim):
     interaction loop), or None when fracture is live from t = 0 (fracture_start = 0).  On a fresh start
     it holds the bonds at once; on a restart the checkpoint state brings the recorded strengths back."""
     t = float(sim.vals.get("fracture_start", 0.0))
-    if t <= 0:
+    if t <= 0 or sim.vals.get("fracture_rule", "yade") != "yade":    # under hidem, bending_fracture holds the bonds
         return None
     f = FractureStart(sim, t)
     runner = sim.py_engine(f)

@@ -52,6 +52,8 @@ CASES = [
     ("block 2D 200 m x 50 m", "block", ["Lx=200", "Lz=50"], 1000),
     ("block 3D 20 m cube", "block", ["dim=3", "Lx=20", "Ly=20", "Lz=20"], 500),
     ("calving (water, dashpot off)", "calving", [], 2000),
+    ("calving (dashpot C' full)", "calving", ["dashpot=1", "dashpot_mode=full", "local_damping=0"], 2000),
+    ("calving (HiDEM's fracture rule)", "calving", ["fracture_rule=hidem"], 2000),
     ("slope (creep)", "slope", [], 2000),
     ("slope (creep, read pass)", "slope", ["creep_read=yade"], 2000),
     ("spreading (creep, flips)", "spreading", [], 4000),
