@@ -17,6 +17,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from engines.yade import env  # noqa: E402
+from moment_bonds import bond_pair  # noqa: E402  (tests/: the script's own folder)
 
 E, EPS_C, R = 1e9, 2e-4, 0.5
 T_END = {"pull": 0.4, "bend": 0.4, "shear": 1.0}
@@ -41,14 +42,7 @@ def run(case, rule):
     else:
         O.bodies[b0].state.angVel = (0, 0.05, 0)
         O.bodies[b1].state.angVel = (0, -0.05, 0)
-    ip2 = w.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, setCohesionOnNewContacts=False)
-    O.engines = [w.ForceResetter(), w.InsertionSortCollider([w.Bo1_Sphere_Aabb(aabbEnlargeFactor=1.01)]),
-                 w.InteractionLoop([w.Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=1.01)], [ip2],
-                                   [w.Law2_ScGeom6D_CohFrictPhys_CohesionMoment()]),
-                 w.NewtonIntegrator(damping=0)]
-    O.dt = 1e-4
-    O.step()
-    ip2.setCohesionNow = False
+    bond_pair(O, w, 1e-4)
     ph = O.interactions[b0, b1].phys
     ph.normalAdhesion = ph.kn * EPS_C * 2 * R          # the block's strengths (engines/model/material.py)
     ph.shearAdhesion = 0.35 * ph.normalAdhesion

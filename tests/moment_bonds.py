@@ -17,6 +17,19 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from engines.yade import env  # noqa: E402
 
 
+def bond_pair(O, w, dt):
+    """The block's functors on the bodies already in ``O``, with no damping, and one step of ``dt`` that bonds the
+    touching pair (cohesion set at that step only)."""
+    ip2 = w.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, setCohesionOnNewContacts=False)
+    O.engines = [w.ForceResetter(), w.InsertionSortCollider([w.Bo1_Sphere_Aabb(aabbEnlargeFactor=1.01)]),
+                 w.InteractionLoop([w.Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=1.01)], [ip2],
+                                   [w.Law2_ScGeom6D_CohFrictPhys_CohesionMoment()]),
+                 w.NewtonIntegrator(damping=0)]
+    O.dt = dt
+    O.step()
+    ip2.setCohesionNow = False
+
+
 def main():
     env.load(1)
     from yade import O, utils
@@ -32,14 +45,7 @@ def main():
         st = O.bodies[b].state
         st.blockedDOFs = "xyzXYZ"                  # velocities prescribed: none, and the spin about y
         st.angVel = (0, s * w_rot, 0)
-    ip2 = w.Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=True, setCohesionOnNewContacts=False)
-    O.engines = [w.ForceResetter(), w.InsertionSortCollider([w.Bo1_Sphere_Aabb(aabbEnlargeFactor=1.01)]),
-                 w.InteractionLoop([w.Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=1.01)], [ip2],
-                                   [w.Law2_ScGeom6D_CohFrictPhys_CohesionMoment()]),
-                 w.NewtonIntegrator(damping=0)]
-    O.dt = 1e-5
-    O.step()
-    ip2.setCohesionNow = False
+    bond_pair(O, w, 1e-5)
     i = O.interactions[b0, b1]
     ph = i.phys
     out = {"phys_attributes": sorted(ph.dict().keys()), "kr": ph.kr, "normalAdhesion": ph.normalAdhesion,
