@@ -6,7 +6,9 @@ CohesionMoment``, total-form moments).  A bond breaks for good (``fragile``) whe
 its normal force reaches ``kn eps_c a`` (tensile bond strain eps_c) or its shear
 force reaches ``shear_strength_ratio`` times that; moments never break a bond in
 this YADE version (its bond physics has no moment strength: tests/test_bond_bending.py),
-so bending failure shows up through the normal forces of the stretched side.  Broken
+so bending failure shows up through the normal forces of the stretched side (calving.py's
+``fracture_rule=hidem`` breaks bonds by HiDEM's stretch-plus-bending rule instead:
+engines/yade/bending_fracture.py).  Broken
 contacts that touch are frictional (Coulomb, ``friction``).  No mass is lost when bonds break.
 
 Inelastic collisions: YADE's CohFrict law has no contact dashpot, so the paper's
