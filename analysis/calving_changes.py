@@ -357,6 +357,7 @@ def plot(results, path, page="changes"):
     colours = plt.get_cmap("tab10")
     fig, axes = plt.subplots(1, len(dampings), figsize=(4.2 * len(dampings) + 1.0, 4.2), sharey=True, squeeze=False)
     s_ref = np.array([1.0, 300.0])
+    seen = []                                  # the measured densities: the y range (a fit's cut-off may dive far below)
     for ax, damping in zip(axes[0], dampings):
         labelled = set()
         for r in (x for x in spec if x["damping"] == damping):
@@ -370,6 +371,7 @@ def plot(results, path, page="changes"):
             label = None if r["change"] in labelled else r["change"]
             labelled.add(r["change"])
             ax.loglog(np.sqrt(lo * hi)[ok], n[ok] / (hi - lo + 1)[ok], "o-", ms=3, lw=1, color=colour, label=label)
+            seen.extend((n[ok] / (hi - lo + 1)[ok]).tolist())
             f = sp["fit"]
             if f is not None and f["n"] > 0 and c.size:
                 s = np.arange(2, max(3, int(c.max())) + 1, dtype=float)
@@ -380,6 +382,8 @@ def plot(results, path, page="changes"):
         ax.set_title(damping, fontsize=9)
         ax.legend(fontsize=6)
     axes[0][0].set_ylabel("fragments per unit size (largest left out)")
+    if seen:
+        axes[0][0].set_ylim(min(seen) / 10.0, max(max(seen), 20.0) * 10.0)
     fig.suptitle(f"{INTRO[page][0].split(' (')[0].lower()}: the snapshot with most berg mass, every seed",
                  fontsize=9)
     d = os.path.dirname(path)
