@@ -21,9 +21,9 @@ import time
 
 import numpy as np
 
-from ..model.creep import body_angles_2d, wrap_angle
+from ..model.creep import wrap_angle
 from ..model.fracture import bond_load, breaking
-from .block import break_bond, particle_positions
+from .block import break_bond, intact_bonds, particle_angles_2d, particle_positions
 from .fracture_start import HELD
 
 
@@ -45,18 +45,16 @@ class BendingFracture:
     def _angles(self):
         if self.states is None:
             self.states = [self.O.bodies[b].state for b in range(self.n)]
-        ori = [s.ori for s in self.states]
-        return body_angles_2d([o[1] for o in ori], [o[3] for o in ori])
+        return particle_angles_2d(self.states)
 
     def hold(self):
         """Record every intact ice bond and make it unbreakable by YADE's law; returns how many."""
-        n, rows = self.n, []
-        for i in self.O.interactions:
-            if i.isReal and i.id1 < n and i.id2 < n and not i.phys.cohesionBroken:
-                ph, g = i.phys, i.geom
-                rows.append((i.id1, i.id2, g.refR1 + g.refR2 - ph.unp, ph.normalAdhesion / ph.kn))
-                ph.normalAdhesion = HELD
-                ph.shearAdhesion = HELD
+        rows = []
+        for i in intact_bonds(self.O, self.n):
+            ph, g = i.phys, i.geom
+            rows.append((i.id1, i.id2, g.refR1 + g.refR2 - ph.unp, ph.normalAdhesion / ph.kn))
+            ph.normalAdhesion = HELD
+            ph.shearAdhesion = HELD
         rows.sort()
         self.ij = np.array([r[:2] for r in rows], dtype=np.int64).reshape(-1, 2)
         self.rest = np.array([r[2] for r in rows], dtype=float)

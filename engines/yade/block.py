@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from ..model import material
+from ..model.creep import body_angles_2d
 from ..model.ice import RIGID_FLOOR_FACTOR, cryostatic_bond_force, cryostatic_pressure, floor_springs, gravity_vector, weibull_factors
 
 ICE_LABEL = "ice"
@@ -154,6 +155,18 @@ def particle_positions(n):
     return np.column_stack([np.asarray(yu.coordsAndDisplacements(ax)[0]) for ax in range(3)])[:n]
 
 
+def particle_angles_2d(states):
+    """Rotation angles about y [rad] of 2D particles (they rotate about y only), from their ``State`` objects
+    (cached by the caller: reading them is per body, YADE 2023.02a has no bulk accessor)."""
+    ori = [st.ori for st in states]
+    return body_angles_2d([o[1] for o in ori], [o[3] for o in ori])
+
+
+def intact_bonds(O, n):
+    """The intact ice-ice bonds (bodies 0..n-1) now, as YADE's interactions, in its container's order."""
+    return [i for i in O.interactions if i.isReal and i.id1 < n and i.id2 < n and not i.phys.cohesionBroken]
+
+
 def interaction_rows(O):
     """(id1, id2, penetration depth less the rest offset unp [m], cohesionBroken) of every real interaction:
     the record's one Python pass over YADE's interactions (docs/experiments/record_aggregates.py times it)."""
@@ -250,8 +263,7 @@ def prestress(O, scene, packing, rho, g, level=None, rho_w=0.0):
     layers = np.unique(np.round(zs / (0.01 * packing.a))) * 0.01 * packing.a
     radius = float(np.median(scene["radius"]))
     vol = float(np.median(scene["mass"])) / rho
-    bonds = [i for i in O.interactions
-             if i.isReal and i.id1 < n and i.id2 < n and not i.phys.cohesionBroken]
+    bonds = intact_bonds(O, n)
     if not bonds:
         return 0.0
     ij = np.array([(i.id1, i.id2) for i in bonds])

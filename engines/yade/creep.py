@@ -63,7 +63,7 @@ import numpy as np
 from ..model import calibration
 from ..model import creep as model
 from ..model.creep import AREA_STEP_MAX, CREEP_RATIO_CAP, LAMBDA_DT_WARN, QUASI_STATIC_WARN  # bounds of the maths, defined there
-from .block import ICE_LABEL, break_bond, particle_positions
+from .block import ICE_LABEL, break_bond, particle_angles_2d, particle_positions
 
 
 class Creep:
@@ -278,8 +278,7 @@ class Creep:
     # -- the kinematic pass (creep_read=kinematic, 2D) ------------------------------
     def _angles(self):
         """The particles' current rotation angles about y [rad] (2D)."""
-        ori = [st.ori for st in self._states]
-        return model.body_angles_2d([o[1] for o in ori], [o[3] for o in ori])
+        return particle_angles_2d(self._states)
 
     def _lagged(self, bodies, pos, th):
         """Positions (x, z) [m] and angles [rad] of ``bodies`` one step back: the state YADE's last

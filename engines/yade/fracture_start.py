@@ -16,6 +16,7 @@ engine's checkpoint state, so a run killed before the release resumes with them.
 
 Cost: one Python call per step until the release (a test of the time), none after.
 """
+from .block import intact_bonds
 
 HELD = 1e30    # N: normal and shear adhesion of a held bond
 
@@ -33,15 +34,10 @@ class FractureStart:
         self.done = False
         self.t_released = None
 
-    def _bonds(self):
-        n = self.n
-        return [i for i in self.O.interactions
-                if i.isReal and i.id1 < n and i.id2 < n and not i.phys.cohesionBroken]
-
     def hold(self):
         """Record every intact bond's strengths and make it unbreakable; returns the number held."""
         held = []
-        for i in self._bonds():
+        for i in intact_bonds(self.O, self.n):
             ph = i.phys
             held.append([int(i.id1), int(i.id2), float(ph.normalAdhesion), float(ph.shearAdhesion)])
             ph.normalAdhesion = HELD
