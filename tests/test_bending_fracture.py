@@ -88,3 +88,22 @@ def test_hidem_refuses_3d(tmp_path):
     lines = p.stderr.strip().splitlines()
     assert p.returncode == 2 and len(lines) == 1 and "'fracture_rule'" in lines[0], p.stderr
     assert not out.exists()
+
+
+
+def test_yade_has_no_bulk_orientation_read():
+    """Why the pass reads the particles' orientations one State at a time (its main cost): YADE 2023.02a's utils
+    read positions in bulk (coordsAndDisplacements) but have no reader of orientations or rotations.  The names
+    that match are writers of one body (setBodyOrientation), a random draw (randomOrientation), the math type
+    (Quaternion), engines and physics classes, and 'vectorize' (matched by its letters)."""
+    code = ("import sys, json; sys.path.insert(0, '.'); from engines.yade import env; env.load(1); "
+            "import yade._utils as yu, yade.utils as u; "
+            "print(json.dumps([hasattr(yu, 'coordsAndDisplacements'), sorted({n for m in (yu, u) for n in dir(m) "
+            "if any(k in n.lower() for k in ('ori', 'rot', 'quat'))})]))")
+    r = subprocess.run([PY, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    bulk_positions, names = json.loads(r.stdout.strip().splitlines()[-1])
+    assert bulk_positions
+    others = {"setBodyOrientation", "randomOrientation", "Quaternion", "vectorize"}
+    readers = {n for n in names if n not in others and not n.endswith(("Engine", "Collider", "Phys"))}
+    assert readers == set(), readers
