@@ -448,7 +448,8 @@ def slope(R):
                      "creep": bool(val("creep")), "cls": cls, "status": m.get("status"),
                      "t_switch": (s.get("classification") or {}).get("t_switch"),
                      "v": (s.get("com_velocity") or {}).get("last_tenth_m_per_day"),
-                     "fractured": (s.get("creep") or {}).get("fractured"),
+                     # the creep engine's report: the manifest's info (summary.json in runs made before 2026-12-24)
+                     "fractured": ((m.get("info") or {}).get("creep") or s.get("creep") or {}).get("fractured"),
                      "a": val("a"), "t_end": val("t_end"),
                      "D": round((m.get("info") or {}).get("local_damping", val("local_damping")), 4)})
     if not runs:

@@ -99,7 +99,7 @@ def test_creep_restart_equals_uninterrupted(scene_runner):
     half = scene_runner("block", *words, "t_end=0.15", sub="split")
     rest = scene_runner("block", *words, "t_end=0.3", "restart=1", sub="split")
     assert full.rc == 0 and half.rc == 0 and rest.rc == 0, rest.stderr
-    assert full.summary["creep"]["passes"] > 0
+    assert full.manifest["info"]["creep"]["passes"] > 0
     assert rest.read("timeseries.csv") == full.read("timeseries.csv")
 
 

@@ -121,5 +121,6 @@ def test_kinematic_restart_equals_uninterrupted(scene_runner, words):
     half = scene_runner("block", *words, "t_end=0.15", sub="split")
     rest = scene_runner("block", *words, "t_end=0.3", "restart=1", sub="split")
     assert full.rc == 0 and half.rc == 0 and rest.rc == 0, rest.stderr
-    assert full.summary["creep"]["syncs"] > 1 and full.summary["creep"]["melted"] > 0
+    creep = full.manifest["info"]["creep"]   # the engines' reports: the manifest's info
+    assert creep["syncs"] > 1 and creep["melted"] > 0
     assert rest.read("timeseries.csv") == full.read("timeseries.csv")

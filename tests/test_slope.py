@@ -67,8 +67,9 @@ def test_overburden_total_force(scene_runner):
     r = scene_runner("slope", *SMALL[:4], "overburden=1", "tilt=0", "anchor_top=0", "local_damping=0",
                      "record_every=0.01", "snapshots=[0]", "t_end=0.3")
     assert r.rc == 0, r.stderr
-    s, m = r.summary, r.manifest
-    H, W = s["overburden"]["height_m"], s["overburden"]["width_m"]
+    m = r.manifest
+    ob = m["info"]["overburden"]
+    H, W = ob["height_m"], ob["width_m"]
     F = 0.5 * 917.0 * G * H ** 2 * W
     a, ts = com_acceleration(r.out)
     assert ts["bonds"].iloc[-1] == ts["bonds"].iloc[0]          # nothing broke: nothing dissipated
@@ -163,8 +164,8 @@ def energy_gain_and_edge_work(out, tilt=TILT, rho=917.0):
     each row, found here from the t = 0 snapshot; the forces are constant and all push
     along +x).  Without creep, the only other external force on a frictionless bed is
     gravity (in Epot); local damping and bond failure only dissipate."""
-    with open(out + "/summary.json") as f:
-        s = json.load(f)
+    with open(out + "/manifest.json") as f:
+        ob = json.load(f)["info"]["overburden"]
     ts = pd.read_csv(out + "/timeseries.csv")
     idx = pd.read_csv(out + "/snapshots/snapshots.csv")
     p0 = pd.read_csv(out + "/snapshots/" + idx["particles"].iloc[0])
@@ -172,7 +173,7 @@ def energy_gain_and_edge_work(out, tilt=TILT, rho=917.0):
     assert idx["t"].iloc[-1] == pytest.approx(ts["t"].iloc[-1])
     row = np.round(p0["z"] / 0.01).astype(int)
     edge = p0.groupby(row)["x"].idxmin().to_numpy()
-    H, W = s["overburden"]["height_m"], s["overburden"]["width_m"]
+    H, W = ob["height_m"], ob["width_m"]
     F = 0.5 * rho * G * np.cos(tilt) * H ** 2 * W
     dx = (p1["x"] - p0["x"])[edge]
     return ts["Etot"].iloc[-1] - ts["Etot"].iloc[0], F * float(dx.min()), F * float(dx.max())

@@ -48,8 +48,6 @@ def summarize(sim):
     sim.runner.summary.update(final_Ekin_J=last["Ekin"], bonds_final=last["bonds"],
                               bonds_initial=sim.runner.info["bonds_initial"], fragments_final=last["fragments"],
                               contacts_final=last["contacts"])
-    for name, e in sim.engines.items():
-        sim.runner.summary[name] = e.report()
     if "water" in sim.engines:
         import os
         import pandas as pd

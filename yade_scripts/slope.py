@@ -140,11 +140,8 @@ def summarize(sim):
     s["viscous_final"] = int(ts["viscous"].iloc[-1])
     s["particles"] = int(pk.n)
     if "overburden" in sim.engines:
-        ob = sim.engines["overburden"]
-        s["overburden"] = {**ob.report(), "total_in_yade_N": ob.applied_total()}
-    for name in ("creep",):
-        if name in sim.engines:
-            s[name] = sim.engines[name].report()
+        # the force YADE holds at the end (the engine's configuration is in the manifest's info)
+        s["overburden_total_in_yade_N"] = sim.engines["overburden"].applied_total()
     s["fragments"] = slope_classify.final_spectrum(r.out)
 
 

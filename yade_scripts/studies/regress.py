@@ -5,7 +5,9 @@
     /usr/bin/python3 -m yade_scripts.studies.regress spread=1 [runs=6]                     (make regress-spread)
 
 data/golden.json lists cases: a scene, its key=value words, the summary.json
-entries that are its headline numbers and their golden values, from seeded
+entries (or, for an engine's end-of-run counters such as ``creep.fractured``, the
+manifest's ``info``, where the engines' reports live) that are its headline numbers
+and their golden values, from seeded
 one-thread runs.  Each case runs into runs/regress/<kernel>/NAME; a pass/fail
 table is printed and the exit status is non-zero if a number moved beyond its
 tolerance, a run failed, or a value is missing.
@@ -117,8 +119,9 @@ def run_case(case, kernel="native", extra=(), tag=""):
     r = launch.run_scene(case["scene"], out, words, threads=1, env=kernel_env(kernel))
     res = {"rc": r.rc, "err": r.last_line(), "values": {}, "dt": None}
     if r.rc == 0:
-        s = r.summary
-        res["dt"] = r.manifest["dt"]
+        m = r.manifest
+        s = {**m.get("info", {}), **r.summary}      # summary.json over the engines' reports in info
+        res["dt"] = m["dt"]
         for key in case["golden"]:
             try:
                 res["values"][key] = float(lookup(s, key))
