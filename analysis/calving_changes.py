@@ -209,7 +209,7 @@ def run_numbers(r):
     """One run's outcome as plain numbers: its cell, the class at every snapshot and the late spectrum."""
     late = r["late"]
     return {"name": r["name"], "change": r["change"], "damping": r["damping"], "eps_c": r["eps_c"],
-            "seed": r["seed"], "classes": [[x["t"], x["class"]] for x in r["sequence"]],
+            "seed": r["seed"], "bonds_broken": int(r["bonds_broken"]), "classes": [[x["t"], x["class"]] for x in r["sequence"]],
             "calving_at_any": any(x["class"] == "calving" for x in r["sequence"]),
             "late": {k: late[k] for k in ("t", "bergs", "berg_fraction", "singles_fraction", "largest_fraction")
                      if k in late}, "duration_s": r["duration_s"],
@@ -224,6 +224,35 @@ def mid_text(mid):
 def sort_key(r):
     return (r["damping"].startswith("dashpot"), r["damping"], r["eps_c"], r["change"] != "none (paper)", r["change"],
             r["seed"])
+
+
+def stage_sample(rs, stage):
+    """The pieces (s >= 2, each run's largest left out) of one stage of every run of a cell, in one array."""
+    return np.concatenate([np.zeros(0, np.int64)] + [r[stage]["sample"] for r in rs if r[stage]])
+
+
+def pooled_fit(rs, stage):
+    """Eq. 2 fitted once over a cell's pieces at one stage: {n, tau, tau_err, lr_p} (lr_p: the likelihood-ratio
+    p of the paper's (2D - 1)/D against the free fit); tau None under POOLED_MIN pieces or where no fit converges."""
+    sample = stage_sample(rs, stage)
+    out = {"n": int(sample.size), "tau": None, "tau_err": None, "lr_p": None}
+    if sample.size >= POOLED_MIN:
+        try:
+            t = powerlaw_fit.exponent_test(sample, powerlaw_fit.theory_exponent(rs[0]["dim"]), 2)
+            out.update(tau=float(t["free"].tau), tau_err=float(t["free"].tau_err), lr_p=float(t["lr"]["p_value"]))
+        except powerlaw_fit.FIT_ERRORS:
+            pass
+    return out
+
+
+def cell_numbers(results):
+    """Every cell of more than one seed: its key, seeds and pooled Eq. 2 fit at each stage, for make results."""
+    cells = OrderedDict()
+    for r in results:
+        cells.setdefault((r["damping"], r["eps_c"], r["change"]), []).append(r)
+    return [{"damping": d, "eps_c": e, "change": c, "seeds": [r["seed"] for r in rs],
+             "pooled": {stage: pooled_fit(rs, stage) for stage in ("early", "mid", "late")}}
+            for (d, e, c), rs in cells.items() if len(rs) > 1]
 
 
 def render(results, others, page="changes"):
@@ -285,16 +314,12 @@ def render(results, others, page="changes"):
         for (damp, eps, change), rs in pooled:
             cols = []
             for stage in ("early", "mid", "late"):
-                sample = np.concatenate([np.zeros(0, np.int64)] + [r[stage]["sample"] for r in rs if r[stage]])
-                if sample.size < POOLED_MIN:
-                    cols += [f"– ({sample.size})", "–", "–"]
-                    continue
-                try:
-                    t = powerlaw_fit.exponent_test(sample, powerlaw_fit.theory_exponent(rs[0]["dim"]), 2)
-                    cols += [f"{t['free'].tau:.2f} ± {t['free'].tau_err:.2f} ({sample.size})", f"{t['lr']['p_value']:.2g}"]
-                except powerlaw_fit.FIT_ERRORS:
-                    cols += [f"– ({sample.size})", "–"]
-                cols.append(range_text(sample))
+                fit = pooled_fit(rs, stage)
+                if fit["tau"] is None:
+                    cols += [f"– ({fit['n']})", "–"]
+                else:
+                    cols += [f"{fit['tau']:.2f} ± {fit['tau_err']:.2f} ({fit['n']})", f"{fit['lr_p']:.2g}"]
+                cols.append("–" if fit["n"] < POOLED_MIN else range_text(stage_sample(rs, stage)))
             lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | " + " | ".join(cols) + " |")
     spec = [r for r in results if "spectrum" in r]
     if spec:
@@ -412,7 +437,7 @@ def main(argv):
         with open(kw["out"], "w") as f:
             f.write(page)
         with open(os.path.splitext(kw["out"])[0] + ".json", "w") as f:    # the numbers, for make results
-            json.dump({"runs": [run_numbers(r) for r in results]}, f, indent=1)
+            json.dump({"runs": [run_numbers(r) for r in results], "cells": cell_numbers(results)}, f, indent=1)
     print(page)
     return 0
 

@@ -72,3 +72,40 @@ def test_overhang_row_names_the_overhang_and_counts_the_criteria(tmp_path):
     assert "overhang 15 m, block 60 m long, ε_c 3e-4: A (0 of 6 criteria)" in head
     assert "overhang 15 m, contacts × 0.3, block 60 m long, ε_c 3e-4: P (3 of 6 criteria)" in head   # its own cell
     assert status[0][3] == "2 of 6 runs calve at some snapshot, 1 meet every criterion"
+
+
+def test_full_model_table_keeps_only_the_issues_model_and_lands_inside_its_list_item(tmp_path):
+    """The README's full-model table: only HiDEM's rule under the dashpot, one row per cell with its seeds'
+    classes, bonds broken where every seed arrests, seeds meeting all six and the pooled fits as calving_changes
+    wrote them; the block keeps the indentation of its marker and the text around it."""
+    six = ["first crack ≤ 1 s", "duration 10-20 s", "≥ 5 bergs, ≥ 20 %", "singles ≤ 20 %", "τ early in 1.5 ± 0.3",
+           "τ late in 1.5 ± 0.3"]
+    rule = "bed drop 15 m, 10 m deeper, block 60 m long, HiDEM's rule (stretch + 0.05 m × bending, no shear)"
+    por = rule.replace("long, ", "long, porosity 0.1, ")
+    d = "dashpot C'=100000"
+    runs = [dict(run(rule, d, 1e-4, 2, "calving", True), criteria={c: True for c in six}, bonds_broken=900),
+            dict(run(rule, d, 1e-4, 1, "partial"), criteria={c: c != six[2] for c in six}, bonds_broken=700),
+            dict(run(rule, d, 3e-4, 1, "arrest"), criteria={c: False for c in six}, bonds_broken=8),
+            dict(run(rule, d, 3e-4, 2, "arrest"), criteria={c: False for c in six}, bonds_broken=0),
+            dict(run(por, d, 1e-4, 1, "calving", True), criteria={c: True for c in six}, bonds_broken=1000),
+            dict(run(rule, "D=0.258 (from C')", 1e-4, 1, "calving", True), criteria={c: True for c in six})]
+    fit = {"n": 79, "tau": 1.2, "tau_err": 0.1, "lr_p": 0.01}
+    cells = [{"change": rule, "damping": d, "eps_c": 1e-4, "seeds": [2, 1],
+              "pooled": {"early": fit, "mid": fit, "late": dict(fit, n=263, tau=1.5, tau_err=0.08)}},
+             {"change": rule, "damping": d, "eps_c": 3e-4, "seeds": [1, 2],
+              "pooled": {s: {"n": 0, "tau": None, "tau_err": None, "lr_p": None} for s in ("early", "mid", "late")}}]
+    (tmp_path / "calving_overhang.json").write_text(json.dumps({"runs": runs, "cells": cells}))
+    rows = RP.full_model_rows(str(tmp_path))
+    assert rows == [["1e-4", "2", "PC", "1", "1.20 ± 0.10 (79) / 1.50 ± 0.08 (263)"],
+                    ["1e-4, porosity 0.1", "1", "C", "1", "– / –"],
+                    ["3e-4", "2", "AA (8, 0 bonds)", "0", "– (0) / – (0)"]]
+    readme = tmp_path / "README.md"
+    readme.write_text("x\n<!-- status:begin -->\nold\n<!-- status:end -->\n- item:\n\n  <!-- calving-model:begin -->\n"
+                      "  | old |\n  <!-- calving-model:end -->\n\n  after\n")
+    RP.update_readme(str(readme), "<!-- status:begin -->\nnew\n<!-- status:end -->", RP.full_model_block(str(tmp_path)))
+    text = readme.read_text()
+    assert "old" not in text and "new" in text and text.endswith("\n\n  after\n")
+    body = text[text.index("  <!-- calving-model:begin -->"):text.index("<!-- calving-model:end -->")]
+    assert all(x == "" or x.startswith("  ") for x in body.split("\n")[:-1])
+    assert "  | 3e-4 | 2 | AA (8, 0 bonds) | 0 | – (0) / – (0) |" in body
+    assert RP.full_model_rows(str(tmp_path / "none")) is None
