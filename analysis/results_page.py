@@ -52,6 +52,9 @@ BEGIN, END = "<!-- status:begin -->", "<!-- status:end -->"
 MODEL_BEGIN, MODEL_END = "<!-- calving-model:begin -->", "<!-- calving-model:end -->"
 HIDEM_RULE = "HiDEM's rule"          # calving_changes.change_text's words for fracture_rule=hidem
 FULL_MODEL_DAMPING = "dashpot"       # and the start of its damping's name under dashpot=1 without local damping
+# the README's table of the overhang cell across eps_c (YADE's rule with the shear criterion, D from C', a = 1 m)
+EPS_BEGIN, EPS_END = "<!-- calving-eps:begin -->", "<!-- calving-eps:end -->"
+EPS_CELL, EPS_DAMPING = "bed drop 15 m, 10 m deeper, block 60 m long", "D=0.258 (from C')"
 # the paper's values (Åström et al. 2013) that a measured number is compared with
 PAPER_TAU_CALVING = paper.tau_calving(2)        # the paper's values: engines/model/paper.py
 PAPER_TAU_SURGE = paper.TAU_SURGE
@@ -627,48 +630,77 @@ def end_letters(rs):
     return "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in sorted(rs, key=lambda r: r["seed"]))
 
 
-def full_model_rows(report):
-    """Issue 16's model in full (HiDEM's rule, the dashpot C', no local damping) in report/calving_overhang.json:
-    per cell its seeds, classes at the end, seeds meeting all six criteria, bonds broken where every seed arrests,
-    and the pooled Eq. 2 exponent early and late; None without that page."""
+def overhang_cells(report, keep):
+    """The cells of report/calving_overhang.json whose (change, damping) ``keep`` accepts, by eps_c, settled and
+    porosity: [(key, runs, pooled fits by stage)]; None without that page."""
     doc = read_json(os.path.join(report, "calving_overhang.json")) if report else None
     if not doc or not doc.get("runs"):
         return None
     pooled = {(c["change"], c["damping"], c["eps_c"]): c["pooled"] for c in doc.get("cells", [])}
     cells = {}
     for r in doc["runs"]:
-        if HIDEM_RULE in r["change"] and r["damping"].startswith(FULL_MODEL_DAMPING):
+        if keep(r["change"], r["damping"]):
             cells.setdefault((r["change"], r["damping"], r["eps_c"]), []).append(r)
+    return [(key, rs, pooled.get(key) or {}) for key, rs in
+            sorted(cells.items(), key=lambda kv: (kv[0][2], "settled" in kv[0][0], "porosity" in kv[0][0], kv[0][0]))]
 
-    def fit(stage, key):
-        f = (pooled.get(key) or {}).get(stage)
+
+def pooled_text(fits):
+    """'τ ± err (pieces) / τ ± err (pieces)' of a cell's pooled fits early and late; '– (pieces)' under a fit."""
+    def one(stage):
+        f = fits.get(stage)
         if not f:
             return "–"
         return f"– ({f['n']})" if f["tau"] is None else f"{f['tau']:.2f} ± {f['tau_err']:.2f} ({f['n']})"
+    return one("early") + " / " + one("late")
 
+
+def meet_all(rs):
+    return sum(1 for r in rs if r.get("criteria") and all(r["criteria"].values()))
+
+
+def full_model_rows(report):
+    """Issue 16's model in full (HiDEM's rule, the dashpot C', no local damping) in report/calving_overhang.json:
+    per cell its seeds, classes at the end, seeds meeting all six criteria, bonds broken where every seed arrests,
+    and the pooled Eq. 2 exponent early and late; None without that page."""
+    cells = overhang_cells(report, lambda change, damping: HIDEM_RULE in change
+                           and damping.startswith(FULL_MODEL_DAMPING))
+    if cells is None:
+        return None
     rows = []
-    for key, rs in sorted(cells.items(), key=lambda kv: (kv[0][2], "settled" in kv[0][0], "porosity" in kv[0][0],
-                                                         kv[0][0])):
-        change, _, eps = key
-        label = ", ".join([f"{eps_text(eps)}"] + [x for x in change.split(", ")
-                                                 if x.startswith(("settled", "porosity", "a ="))])
+    for (change, _, eps), rs, fits in cells:
+        label = ", ".join([eps_text(eps)] + [x for x in change.split(", ")
+                                             if x.startswith(("settled", "porosity", "a ="))])
         letters = end_letters(rs)
         if set(letters) == {"A"} and all("bonds_broken" in r for r in rs):
             letters += " (" + ", ".join(str(r["bonds_broken"]) for r in sorted(rs, key=lambda r: r["seed"])) + " bonds)"
-        full = sum(1 for r in rs if r.get("criteria") and all(r["criteria"].values()))
-        rows.append([label, str(len(rs)), letters, str(full), fit("early", key) + " / " + fit("late", key)])
+        rows.append([label, str(len(rs)), letters, str(meet_all(rs)), pooled_text(fits)])
     return rows
 
 
-def full_model_block(report):
-    """The README's table of the full model's cells between MODEL_BEGIN and MODEL_END, or None."""
-    rows = full_model_rows(report)
-    if not rows:
+def eps_rows(report):
+    """The 60 m overhang cell at a = 1 m under D from C' and the scene's shear criterion across eps_c: seeds that
+    crack, seeds meeting all six criteria, pooled Eq. 2 exponent early and late; None without that page."""
+    cells = overhang_cells(report, lambda change, damping: change == EPS_CELL and damping == EPS_DAMPING)
+    if cells is None:
         return None
-    return "\n".join([MODEL_BEGIN, "", table(["cell (ε_c)", "seeds", "classes at the end", "meet all six",
-                                                "pooled τ 5 s after fracture is live / at the end (pieces)"], rows),
-                      "", "Generated by `make results` from [report/calving_overhang.md](report/calving_overhang.md).",
-                      "", MODEL_END])
+    return [[eps_text(eps), f"{sum(1 for r in rs if r.get('bonds_broken', 0) > 0)}/{len(rs)}",
+             f"{meet_all(rs)}/{len(rs)}", pooled_text(fits)] for (_, _, eps), rs, fits in cells]
+
+
+def readme_tables(report):
+    """The README's generated tables: {(begin, end): block} for those whose page exists."""
+    out = {}
+    specs = [(MODEL_BEGIN, MODEL_END, full_model_rows, ["cell (ε_c)", "seeds", "classes at the end", "meet all six",
+                                                         "pooled τ 5 s after fracture is live / at the end (pieces)"]),
+             (EPS_BEGIN, EPS_END, eps_rows, ["ε_c", "seeds that crack", "meet all six criteria",
+                                             "pooled τ early / late (s ≥ 2; pieces)"])]
+    for begin, end, rows_of, header in specs:
+        rows = rows_of(report)
+        if rows:
+            out[(begin, end)] = "\n".join([begin, "", table(header, rows), "", "Generated by `make results` from "
+                                           "[report/calving_overhang.md](report/calving_overhang.md).", "", end])
+    return out
 
 
 def calving_changes(report, name="calving_changes"):
@@ -922,8 +954,8 @@ def replace_block(text, begin, end, block):
     return text[:i] + block + text[j + len(end):]
 
 
-def update_readme(path, block, model=None):
-    """Replace the README's status block, and its full-model table where it has one and ``model`` is given."""
+def update_readme(path, block, tables=None):
+    """Replace the README's status block, and each of ``tables`` ({(begin, end): block}) where it has its markers."""
     if not os.path.exists(path):
         raise BadInput(f"{path}: no such README")
     with open(path) as f:
@@ -931,8 +963,8 @@ def update_readme(path, block, model=None):
     new = replace_block(text, BEGIN, END, block)
     if new is None:
         raise BadInput(f"{path}: no '{BEGIN}' ... '{END}' block to replace")
-    if model is not None:
-        new = replace_block(new, MODEL_BEGIN, MODEL_END, model) or new
+    for (begin, end), table_block in (tables or {}).items():
+        new = replace_block(new, begin, end, table_block) or new
     write(path, new)
 
 
@@ -1029,7 +1061,7 @@ def main(argv=None):
             if not skip("out"):
                 write(v["out"], results_page(runs, report, parts, names, src, R, timing))
             if not skip("readme"):
-                update_readme(v["readme"], status_block(parts, src, timing), full_model_block(report))
+                update_readme(v["readme"], status_block(parts, src, timing), readme_tables(report))
         if not skip("params"):
             write(v["params"], parameters_page())
     except BadInput as e:

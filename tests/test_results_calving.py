@@ -102,10 +102,22 @@ def test_full_model_table_keeps_only_the_issues_model_and_lands_inside_its_list_
     readme = tmp_path / "README.md"
     readme.write_text("x\n<!-- status:begin -->\nold\n<!-- status:end -->\n- item:\n\n  <!-- calving-model:begin -->\n"
                       "  | old |\n  <!-- calving-model:end -->\n\n  after\n")
-    RP.update_readme(str(readme), "<!-- status:begin -->\nnew\n<!-- status:end -->", RP.full_model_block(str(tmp_path)))
+    tables = RP.readme_tables(str(tmp_path))
+    assert list(tables) == [(RP.MODEL_BEGIN, RP.MODEL_END)]        # no cell of the eps_c table: no block for it
+    RP.update_readme(str(readme), "<!-- status:begin -->\nnew\n<!-- status:end -->", tables)
     text = readme.read_text()
     assert "old" not in text and "new" in text and text.endswith("\n\n  after\n")
     body = text[text.index("  <!-- calving-model:begin -->"):text.index("<!-- calving-model:end -->")]
     assert all(x == "" or x.startswith("  ") for x in body.split("\n")[:-1])
     assert "  | 3e-4 | 2 | AA (8, 0 bonds) | 0 | – (0) / – (0) |" in body
     assert RP.full_model_rows(str(tmp_path / "none")) is None
+
+
+def test_eps_table_counts_the_seeds_that_crack_in_the_60_m_cell_only(tmp_path):
+    cell, d = RP.EPS_CELL, RP.EPS_DAMPING
+    runs = [dict(run(cell, d, 3e-4, 1, "arrest"), bonds_broken=0), dict(run(cell, d, 3e-4, 2, "partial"), bonds_broken=40),
+            dict(run(cell, d, 2e-4, 1, "calving", True), bonds_broken=900, criteria={"a": True, "b": True}),
+            dict(run(cell + ", porosity 0.1", d, 2e-4, 1, "calving", True), bonds_broken=900),
+            dict(run(cell, "dashpot C'=100000", 2e-4, 1, "calving", True), bonds_broken=900)]
+    (tmp_path / "calving_overhang.json").write_text(json.dumps({"runs": runs}))
+    assert RP.eps_rows(str(tmp_path)) == [["2e-4", "1/1", "1/1", "– / –"], ["3e-4", "1/2", "0/2", "– / –"]]
