@@ -684,8 +684,12 @@ def eps_rows(report):
     cells = overhang_cells(report, lambda change, damping: change == EPS_CELL and damping == EPS_DAMPING)
     if cells is None:
         return None
-    return [[eps_text(eps), f"{sum(1 for r in rs if r.get('bonds_broken', 0) > 0)}/{len(rs)}",
-             f"{meet_all(rs)}/{len(rs)}", pooled_text(fits)] for (_, _, eps), rs, fits in cells]
+    def cracked(rs):     # '–' for a page written before the runs' bonds broken were kept
+        if not all("bonds_broken" in r for r in rs):
+            return "–"
+        return f"{sum(1 for r in rs if r['bonds_broken'] > 0)}/{len(rs)}"
+    return [[eps_text(eps), cracked(rs), f"{meet_all(rs)}/{len(rs)}", pooled_text(fits)]
+            for (_, _, eps), rs, fits in cells]
 
 
 def readme_tables(report):

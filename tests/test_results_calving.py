@@ -121,3 +121,6 @@ def test_eps_table_counts_the_seeds_that_crack_in_the_60_m_cell_only(tmp_path):
             dict(run(cell, "dashpot C'=100000", 2e-4, 1, "calving", True), bonds_broken=900)]
     (tmp_path / "calving_overhang.json").write_text(json.dumps({"runs": runs}))
     assert RP.eps_rows(str(tmp_path)) == [["2e-4", "1/1", "1/1", "– / –"], ["3e-4", "1/2", "0/2", "– / –"]]
+    runs[0].pop("bonds_broken")
+    (tmp_path / "calving_overhang.json").write_text(json.dumps({"runs": runs}))
+    assert RP.eps_rows(str(tmp_path))[1][1] == "–"          # never guessed from a page without the count
