@@ -294,6 +294,15 @@ $(FIG)/calving_overhang_fig2.png: $(RUNS)/calving_overhang/.done $(call deps,ana
 	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,20 $(firstword $(CALVING_OVERHANG_FIG))
 $(FIG)/calving_overhang_fig3a.png: $(RUNS)/calving_overhang/.done $(call deps,analysis/calving_figures.py)
 	$(PY) analysis/calving_figures.py fig3a=$@ table=report/calving_overhang_fits.md $(CALVING_OVERHANG_FIG) > /dev/null
+# And the same two figures for the issue's model in full (HiDEM's rule, the dashpot C', no local damping) at HiDEM's
+# porosity 0.1 and eps_c = 1.5e-4, a = 1 m, the cell of that model where most seeds meet every criterion (six seeds,
+# about 12 min each): figures/calving_model_fig2.png (seed 1), figures/calving_model_fig3a.png, report/calving_model_fits.md.
+CALVING_MODEL_FIG = $(addprefix $(RUNS)/calving_overhang/hidem_dashpot_L60_drop15_p0.1_e1.5e-4_seed,1 2 3 4 5 6)
+calving-overhang: $(FIG)/calving_model_fig2.png $(FIG)/calving_model_fig3a.png
+$(FIG)/calving_model_fig2.png: $(RUNS)/calving_overhang/.done $(call deps,analysis/calving_figures.py)
+	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,20 $(firstword $(CALVING_MODEL_FIG))
+$(FIG)/calving_model_fig3a.png: $(RUNS)/calving_overhang/.done $(call deps,analysis/calving_figures.py)
+	$(PY) analysis/calving_figures.py fig3a=$@ table=report/calving_model_fits.md $(CALVING_MODEL_FIG) > /dev/null
 
 # ---------------------------------------------------------------- 3D calving slab (issue 19)
 # make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in
