@@ -245,17 +245,32 @@ def pooled_fit(rs, stage):
     return out
 
 
-def cell_numbers(results):
-    """Every cell of more than one seed: its key, seeds and pooled Eq. 2 fit at each stage, for make results."""
+STAGES = ("early", "mid", "late")
+
+
+def group_cells(results):
+    """The runs by cell (damping, eps_c, change), in the order of ``results``."""
     cells = OrderedDict()
     for r in results:
         cells.setdefault((r["damping"], r["eps_c"], r["change"]), []).append(r)
-    return [{"damping": d, "eps_c": e, "change": c, "seeds": [r["seed"] for r in rs],
-             "pooled": {stage: pooled_fit(rs, stage) for stage in ("early", "mid", "late")}}
-            for (d, e, c), rs in cells.items() if len(rs) > 1]
+    return cells
 
 
-def render(results, others, page="changes"):
+def pooled_cells(results):
+    """{cell: {stage: pooled_fit}} for every cell of more than one seed: fitted once, for the page and its json."""
+    return OrderedDict((key, {stage: pooled_fit(rs, stage) for stage in STAGES})
+                       for key, rs in group_cells(results).items() if len(rs) > 1)
+
+
+def cell_numbers(results, pooled):
+    """Every cell of more than one seed: its key, seeds and pooled Eq. 2 fit at each stage, for make results."""
+    cells = group_cells(results)
+    return [{"damping": d, "eps_c": e, "change": c, "seeds": [r["seed"] for r in cells[(d, e, c)]], "pooled": fits}
+            for (d, e, c), fits in pooled.items()]
+
+
+def render(results, others, page="changes", pooled=None):
+    """The page; ``pooled``: pooled_cells(results), computed here when not given."""
     T = co.THRESHOLDS
     title, intro = INTRO[page]
     lines = [f"# {title}", "", intro, "",
@@ -287,9 +302,9 @@ def render(results, others, page="changes"):
                      f"{co._fit_text(e['fit'])} | {mid_text(r['mid'])} | {co._fit_text(la['fit'])} | "
                      f"{co.seq_text(r['sequence'])} | "
                      f"{co.peak_text(r['peak'])} | {speed} | {wall} |")
-    cells = OrderedDict()
-    for r in results:
-        cells.setdefault((r["damping"], r["eps_c"], r["change"]), []).append(r)
+    cells = group_cells(results)
+    if pooled is None:
+        pooled = pooled_cells(results)
     lines += ["", "## Per cell: seeds in each class (late; early in brackets)", "",
               "| damping | ε_c | change | seeds | " + " | ".join(co.CLASSES) + " |",
               "|---|---|---|---|" + "---|" * len(co.CLASSES)]
@@ -298,7 +313,6 @@ def render(results, others, page="changes"):
         early = Counter(r["early"]["class"] for r in rs)
         lines.append(f"| {damp} | {eps:g} | {change} | {','.join(str(r['seed']) for r in rs)} | "
                      + " | ".join(f"{late.get(c, 0)} ({early.get(c, 0)})" for c in co.CLASSES) + " |")
-    pooled = [(key, rs) for key, rs in cells.items() if len(rs) > 1]
     if pooled:
         lines += ["", "## Per cell: Eq. 2 over all its seeds' pieces", "",
                   "Each stage's pieces of every seed of the cell (s ≥ 2, each run's largest by mass left out) in one "
@@ -311,10 +325,11 @@ def render(results, others, page="changes"):
                   f"| damping | ε_c | change | seeds | τ early | LR p early | τ early s ≥ {RANGE_S_HI} (p) | τ mid | "
                   f"LR p mid | τ mid s ≥ {RANGE_S_HI} (p) | τ late | LR p late | τ late s ≥ {RANGE_S_HI} (p) |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for (damp, eps, change), rs in pooled:
+        for (damp, eps, change), fits in pooled.items():
+            rs = cells[(damp, eps, change)]
             cols = []
-            for stage in ("early", "mid", "late"):
-                fit = pooled_fit(rs, stage)
+            for stage in STAGES:
+                fit = fits[stage]
                 if fit["tau"] is None:
                     cols += [f"– ({fit['n']})", "–"]
                 else:
@@ -427,7 +442,8 @@ def main(argv):
             results = sorted((analyse(r) for r in runs), key=sort_key)
     except params.ParamError as e:
         params.fail(e)
-    page = render(results, others, kw["page"])
+    pooled = pooled_cells(results)
+    page = render(results, others, kw["page"], pooled)
     if kw["fig"]:
         plot(results, kw["fig"], kw["page"])
     if kw["out"]:
@@ -437,7 +453,7 @@ def main(argv):
         with open(kw["out"], "w") as f:
             f.write(page)
         with open(os.path.splitext(kw["out"])[0] + ".json", "w") as f:    # the numbers, for make results
-            json.dump({"runs": [run_numbers(r) for r in results], "cells": cell_numbers(results)}, f, indent=1)
+            json.dump({"runs": [run_numbers(r) for r in results], "cells": cell_numbers(results, pooled)}, f, indent=1)
     print(page)
     return 0
 

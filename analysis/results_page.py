@@ -630,6 +630,14 @@ def end_letters(rs):
     return "".join(r["classes"][-1][1][0].upper() if r["classes"] else "?" for r in sorted(rs, key=lambda r: r["seed"]))
 
 
+def group_runs(runs):
+    """A calving study's runs (its json) by cell: {(change, damping, eps_c): [runs]}."""
+    cells = {}
+    for r in runs:
+        cells.setdefault((r["change"], r["damping"], r["eps_c"]), []).append(r)
+    return cells
+
+
 def overhang_cells(report, keep):
     """The cells of report/calving_overhang.json whose (change, damping) ``keep`` accepts, by eps_c, settled and
     porosity: [(key, runs, pooled fits by stage)]; None without that page."""
@@ -637,10 +645,7 @@ def overhang_cells(report, keep):
     if not doc or not doc.get("runs"):
         return None
     pooled = {(c["change"], c["damping"], c["eps_c"]): c["pooled"] for c in doc.get("cells", [])}
-    cells = {}
-    for r in doc["runs"]:
-        if keep(r["change"], r["damping"]):
-            cells.setdefault((r["change"], r["damping"], r["eps_c"]), []).append(r)
+    cells = group_runs(r for r in doc["runs"] if keep(r["change"], r["damping"]))
     return [(key, rs, pooled.get(key) or {}) for key, rs in
             sorted(cells.items(), key=lambda kv: (kv[0][2], "settled" in kv[0][0], "porosity" in kv[0][0], kv[0][0]))]
 
@@ -656,6 +661,7 @@ def pooled_text(fits):
 
 
 def meet_all(rs):
+    """How many of the runs meet every one of issue 16's criteria."""
     return sum(1 for r in rs if r.get("criteria") and all(r["criteria"].values()))
 
 
@@ -713,9 +719,7 @@ def calving_changes(report, name="calving_changes"):
     if not doc or not doc.get("runs"):
         return None
     title, intro, row = CALVING_STUDIES[name]
-    cells = {}
-    for r in doc["runs"]:
-        cells.setdefault((r["change"], r["damping"], r["eps_c"]), []).append(r)
+    cells = group_runs(doc["runs"])
     lines, best, per_change, per_cell = [], None, {}, {}
     for (change, damping, eps), rs in sorted(cells.items(), key=lambda kv: str(kv[0])):
         n = sum(1 for r in rs if r["calving_at_any"])
@@ -780,7 +784,7 @@ def calving_changes(report, name="calving_changes"):
     total = sum(1 for r in doc["runs"] if r["calving_at_any"])
     n = f"{total} of {len(doc['runs'])} runs calve at some snapshot"
     if name == "calving_overhang":
-        full = sum(1 for r in doc["runs"] if r.get("criteria") and all(r["criteria"].values()))
+        full = meet_all(doc["runs"])
         n += f", {full} meet every criterion"
     status = [[row, "; ".join(head) or "no run calves", "calves at the paper's parameters", n]]
     return "\n".join(md), status

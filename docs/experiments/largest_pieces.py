@@ -13,11 +13,11 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-from analysis import fragments  # noqa: E402
+from analysis import calving_outcome as co, fragments  # noqa: E402
 from analysis.run_folder import RunFolder  # noqa: E402
 
 TIMES = (1.0, 5.0, 20.0)   # s: the first crack's aftermath, the issue's early stage, the end
-BERG_MIN = 10              # particles: the issue's berg
+BERG_MIN = co.THRESHOLDS["berg_min"]   # particles: the outcome classes' berg
 
 
 def shares(counts):
