@@ -46,6 +46,14 @@ def stable_timestep(packing, micro, vals):
     return 2.0 / omega
 
 
+def porosity_mask(n, porosity, seed):
+    """Which of n bonds (in sorted (i, j) order) the porosity breaks at start: each with probability
+    ``porosity``, seeded (HiDEM's porosity, engines/yade/block.py bond)."""
+    if porosity <= 0:
+        return np.zeros(n, bool)
+    return np.random.default_rng(seed).random(n) < porosity
+
+
 def weibull_factors(n, m, seed):
     """n bond-strength factors from a Weibull distribution of modulus m, mean 1
     (stream seeded apart from the porosity draw, so each knob keeps the other's)."""

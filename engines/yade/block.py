@@ -27,7 +27,8 @@ import numpy as np
 
 from ..model import material
 from ..model.creep import body_angles_2d
-from ..model.ice import RIGID_FLOOR_FACTOR, cryostatic_bond_force, cryostatic_pressure, floor_springs, gravity_vector, weibull_factors
+from ..model.ice import (RIGID_FLOOR_FACTOR, cryostatic_bond_force, cryostatic_pressure, floor_springs, gravity_vector,
+                         porosity_mask, weibull_factors)
 
 ICE_LABEL = "ice"
 FLOOR_LABEL = "floor"
@@ -133,10 +134,7 @@ def bond(O, scene, packing, porosity=0.0, seed=0, weibull=0.0, cut=()):
             ph = O.interactions[a, b].phys
             ph.normalAdhesion *= float(f)
             ph.shearAdhesion *= float(f)
-    kill = np.zeros(len(order), bool)
-    if porosity > 0:
-        rng = np.random.default_rng(seed)
-        kill = rng.random(len(order)) < porosity
+    kill = porosity_mask(len(order), porosity, seed)
     cut = {(min(int(a), int(b)), max(int(a), int(b))) for a, b in cut}
     if not cut <= got:
         raise RuntimeError(f"{len(cut - got)} of the pairs to cut are not bonded")
