@@ -11,7 +11,7 @@ deps     = $(shell $(PY) -m engines.run.deps $(1))
 FIG     := figures
 RUNS    := runs
 
-.PHONY: setup test test-slow figures figures-serial bench calibrate calibrate-creep verification glen creep-k finite-strain weertman spreading-shapes mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
+.PHONY: setup test test-slow figures figures-serial bench calibrate calibrate-porosity calibrate-creep verification glen creep-k finite-strain weertman spreading-shapes mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
 
 help:
 	@echo "make figures   every paper scene that exists, default resolution -> figures/ (FIGURE_JOBS=2 simulations at a time)"
@@ -20,6 +20,7 @@ help:
 	@echo "make test-slow the long checks (marked slow)"
 	@echo "make bench     cost per particle-step and ratio to bare YADE"
 	@echo "make calibrate regenerate data/calibration.json (HCP modulus factor)"
+	@echo "make calibrate-porosity  regenerate data/porosity_modulus.json (the lattice's modulus against its porosity)"
 	@echo "make calibrate-creep  re-measure the creep lattice constant (raw-mode Glen sweep)"
 	@echo "make glen      Glen's-law sweep (2D and 3D) -> figures/glen_law.png"
 	@echo "make creep-k   strain-rate error against the melt period K -> figures/creep_K_study.png"
@@ -41,6 +42,8 @@ help:
 	@echo "make calving-disorder the map's band and the bed-drop cell with Weibull-disordered bond strengths (m = 3, 1.5), three seeds (issue 16) -> report/calving_disorder.md"
 	@echo "make calving-strength the calving bed-drop cells at eps_c = 1.5e-4 to 3e-4 (a = 0.5 and 1 m) and the paper geometry in 10 m of water (issue 16) -> report/calving_strength.md"
 	@echo "make calving-overhang the bed drop lengthened to a 12-18 m overhang at eps_c = 1e-4 to 5e-4, blocks 30-60 m long, settled and at a = 0.5 m too (issue 16) -> report/calving_overhang.md, Figs. 2 and 3A of the 60 m block"
+	@echo "make full-model  the static modulus, Poisson ratio, failure strain, Archimedes draft, Glen sweep and Fig. 4 under issue 16's full model beside the defaults -> report/full_model.md"
+	@echo "make calving-modulus  the full model at porosity 0.1 with the assembly at the paper's E = 1e9 Pa, eps_c 1e-4 and 1.5e-4, three seeds (issue 16) -> report/calving_modulus.md"
 	@echo "make calving-robust  the bed-drop cell that calves at 20 s, at a = 0.5 m (local damping, D from C', the dashpot C'), the paper's geometry at a = 0.5 m, and porosity 0.1 (issue 16) -> report/calving_robust.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
@@ -187,10 +190,10 @@ mpy-pyrunner: setup
 	mpiexec --allow-run-as-root --oversubscribe -n 3 $(PY) docs/experiments/mpy_pyrunner.py
 
 # ---------------------------------------------------------------- Figs. 2 and 3A: calving (issue 4)
-# make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py at eps_c = 2.25e-4, inside
-# the paper's range, and the paper's start, a 60 m block whose front 15 m stands over a floor 10 m deeper, in 20 m
-# of water, 20 s), then the snapshots (first seed) and the fragment spectra with the Eq. 2 fits (table
-# runs/calving/fits.md).  Measured: 190-280 s per run on one core (make calving-overhang's same cell, seeds 1-12).
+# make fig2 fig3a: the three seeded runs of data/calving.table (yade_scripts/calving.py's model, issue 16's full
+# model at eps_c = 1.5e-4, and the paper's start, a 60 m block whose front 15 m stands over a floor 10 m deeper, in
+# 20 m of water, 20 s), then the snapshots (first seed) and the fragment spectra with the Eq. 2 fits (table
+# runs/calving/fits.md).  Measured: 715-745 s per run on one core (make calving-modulus's same cell).
 CALVING_RUNS := $(RUNS)/calving/seed1 $(RUNS)/calving/seed2 $(RUNS)/calving/seed3
 .PHONY: fig2 fig3a
 fig2: $(FIG)/fig2_calving.png
@@ -294,6 +297,14 @@ $(FIG)/calving_overhang_fig2.png: $(RUNS)/calving_overhang/.done $(call deps,ana
 	$(PY) analysis/calving_figures.py fig2=$@ times=0,1,2,5,10,20 $(firstword $(CALVING_OVERHANG_FIG))
 $(FIG)/calving_overhang_fig3a.png: $(RUNS)/calving_overhang/.done $(call deps,analysis/calving_figures.py)
 	$(PY) analysis/calving_figures.py fig3a=$@ table=report/calving_overhang_fits.md $(CALVING_OVERHANG_FIG) > /dev/null
+# make calving-modulus: the issue's model in full at HiDEM's porosity 0.1 with the assembly at the paper's modulus
+# (E = 1.35e9 Pa: the porosity leaves the lattice 0.74 of its intact modulus, data/porosity_modulus.json) at
+# eps_c = 1e-4 and 1.5e-4, seeds 1-3 (data/calving_modulus.table, about 12 min a run), then report/calving_modulus.md
+# and figures/calving_modulus_spectra.png, with make calving-overhang's porosity-0.1 runs at E = 1e9 Pa beside them
+# where those have been made.
+CALVING_MODULUS_REF = $(wildcard $(foreach e,1e-4 1.5e-4 2e-4,$(RUNS)/calving_overhang/hidem_dashpot_L60_drop15_p0.1_e$(e)_seed*))
+$(eval $(call calving_page_study,calving_modulus,modulus,2,$$(CALVING_MODULUS_REF)))
+
 # And the same two figures for the issue's model in full (HiDEM's rule, the dashpot C', no local damping) at HiDEM's
 # porosity 0.1 and eps_c = 1.5e-4, a = 1 m, the cell of that model where most seeds meet every criterion (six seeds,
 # about 12 min each): figures/calving_model_fig2.png (seed 1), figures/calving_model_fig3a.png, report/calving_model_fits.md.
@@ -308,7 +319,7 @@ $(FIG)/calving_model_fig3a.png: $(RUNS)/calving_overhang/.done $(call deps,analy
 # make calving-3d: the three seeds of data/calving3d.table (yade_scripts/calving.py, dim=3, 30 x 10 x 30 m in
 # 20 m of water, a = 1.5 m, local damping 0.321, t_end = 5 s), one at a time, then report/calving_3d.md and
 # figures/calving_3d.png (analysis/calving_3d.py: outcome class, cost, Eq. 2 fits with tau free and fixed at
-# 5/3, likelihood-ratio test at 1, 2 and 5 s), with the 2D runs at calving.py's defaults (data/calving2d.table,
+# 5/3, likelihood-ratio test at 1, 2 and 5 s), with the 2D runs at calving.py's former defaults (pinned in data/calving2d.table,
 # runs/calving2d/seed*, about 120 s each) and the runs
 # of make calving-3d-checks (data/calving3d_checks.table, seed 1: a = 1 m to 3 s, and a = 1.5 m with C'-derived
 # damping to 2 s) beside them where they exist.  Measured: see report/calving_3d.md (cost table).
@@ -344,6 +355,21 @@ $(FIG4_RUN)/manifest.json: $(call deps,yade_scripts/spreading.py) data/calibrati
 $(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spreading_compare.py)
 	$(PY) analysis/spreading_compare.py run=$(FIG4_RUN) out=$(RUNS)/fig4 fig=$@
 
+# make full-model: issue 16's full model (porosity 0.1 with the modulus kept, C' as Eq. 1's dashpot, no local
+# damping) on the runs behind the status rows (static modulus and Poisson ratio, pull to failure, a floating block's
+# draft, the 2D Glen sweep, Fig. 4's block against the FEM), each beside the same run at the scene's defaults
+# (yade_scripts/studies/full_model.py, runs/full_model/{defaults,full}/*), then report/full_model.md
+# (analysis/full_model.py).
+.PHONY: full-model
+full-model: report/full_model.md
+$(RUNS)/full_model/.done: $(call deps,yade_scripts/studies/full_model.py yade_scripts/tension.py yade_scripts/block.py \
+		yade_scripts/glen_creep.py yade_scripts/spreading.py) data/glen_creep.table data/porosity_modulus.json \
+		data/calibration.json | setup
+	$(PY) -m yade_scripts.studies.full_model jobs=$(if $(jobs),$(jobs),2)
+	touch $@
+report/full_model.md: $(RUNS)/full_model/.done $(call deps,analysis/full_model.py analysis/glen_fit.py)
+	$(PY) analysis/full_model.py runs=$(RUNS)/full_model out=$@ > /dev/null
+
 # ---------------------------------------------------------------- studies
 bench: setup
 	$(PY) -m yade_scripts.studies.bench report=report/bench.md $(if $(quick),quick=$(quick)) $(if $(only),only=$(only)) $(if $(repeat),repeat=$(repeat)) $(if $(record_steps),record_steps=$(record_steps))
@@ -365,6 +391,8 @@ stability: setup
 
 calibrate: setup
 	$(PY) -m yade_scripts.studies.calibrate
+calibrate-porosity: setup
+	$(PY) -m yade_scripts.studies.calibrate part=porosity
 
 clean:
 	rm -rf build $(RUNS)

@@ -113,7 +113,8 @@ def test_mid_event_stage_is_half_the_final_broken_bonds():
 
 def test_command_line_on_a_small_run(tmp_path):
     r = run_scene("calving", tmp_path / "run", "Lx=12", "Lz=12", "water_level=8", "eps_c=3e-5",
-                  "local_damping=0.03", "t_end=0.6", "early_time=0.3", "snapshots=[0,0.3]")
+                  "local_damping=0.03", "t_end=0.6", "early_time=0.3", "snapshots=[0,0.3]",
+                  "prestress=cryostatic")
     assert r.rc == 0, r.stderr[-2000:]
     out = tmp_path / "map.md"
     p = subprocess.run([PY, os.path.join(ROOT, "analysis", "calving_outcome.py"), r.out, f"out={out}"],

@@ -19,7 +19,10 @@ from conftest import run_scene
 T0 = 0.6
 WORDS = ["Lx=12", "Lz=12", "water_level=1", "rho=1000", "eps_c=3e-5", "prestress=none",
          "shear_strength_ratio=0.35", "local_damping=0.1", "record_every=0.02", "snapshots=[0.5]",
-         "early_time=0.5"]
+         "early_time=0.5",
+         # the engine of YADE's rule (HiDEM's: test_bending_fracture), on the lattice it was measured on: at porosity
+         # 0.1 the bonds broken at start make contacts from t = 0, and a resumed run differs in its last bits sooner
+         "fracture_rule=yade", "dashpot=0", "porosity=0.01", "E=1e9"]
 
 
 def broken(r):

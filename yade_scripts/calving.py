@@ -2,27 +2,33 @@
 
 The block stands on a soft floor (linear normal and tangential springs, high
 friction: the "muddy sea floor") in still water (buoyancy from each particle's
-submerged cap, quadratic drag), under a cryostatic initial stress.  Fragments are
-the connected components of the intact-bond graph; summary.json gives the first
-fracture, the calving duration and the fragment-size fits of the paper's Eq. 2 (to every piece
-from s = 1, and by the fit convention of analysis/powerlaw_fit.fit_spectrum: s >= 2 without the largest)
-early in the event (``early_time``) and at the end.
+submerged cap, quadratic drag), stress-free at t = 0 with fracture live from the
+first step (the paper's start).  Fragments are the connected components of the
+intact-bond graph; summary.json gives the first fracture, the calving duration and the
+fragment-size fits of the paper's Eq. 2 (to every piece from s = 1, and by the fit convention
+of analysis/powerlaw_fit.fit_spectrum: s >= 2 without the largest) early in the event
+(``early_time``) and at the end.
 
-Choices the paper does not state are parameters with their defaults below (ice
-1000 kg/m^3 as in the paper, sea water 1028 kg/m^3, eps_c = 5e-5, shear strength
-0.35 of the tensile, prestress=cryostatic, 1 % bond porosity, collision damping
-from C' with damp_gravity=1, mud springs 1e8 / 1e7 N/m, friction 1.0); the
-measurements behind them: docs/scene_choices.md.  ``fracture_start`` > 0 gives the
-settled start: the bonds cannot break before that time (engines/yade/fracture_start.py);
-the default 0 is the paper's start, fracture live from t = 0.  ``fracture_rule=hidem`` breaks bonds by
-HiDEM's stretch-plus-bending rule instead of YADE's tension-or-shear law (engines/yade/bending_fracture.py).
+The model is issue 16's, chosen from the measurements in docs/notebook.md: HiDEM's fracture rule
+(``fracture_rule=hidem``: a bond breaks when its stretch plus 0.05 m times its bending angle exceeds
+eps_c a, with no shear term; engines/yade/bending_fracture.py), the paper's C' = 1e5 N s/m as Eq. 1's
+dashpot on the whole relative velocity of touching pairs (``dashpot=1 dashpot_mode=full``, no local
+damping; engines/yade/dashpot.py), and HiDEM's porosity 0.1 (a tenth of the bonds broken at start) with
+E = 1.35e9 Pa, which leaves the porous assembly the paper's modulus of 1e9 Pa (1.01e9: 0.748 of the intact
+lattice's: data/porosity_modulus.json; the manifest's E_assembly_Pa).  eps_c = 1.5e-4, inside the paper's
+(1-5)e-4.  The other choices the paper does not state are parameters with their defaults below (ice
+1000 kg/m^3 as in the paper, sea water 1028 kg/m^3, mud springs 1e8 / 1e7 N/m, friction 1.0); the
+measurements behind them: docs/scene_choices.md.  ``fracture_start`` > 0 gives the settled start: the
+bonds cannot break before that time; the default 0 is the paper's start.  ``fracture_rule=yade``
+breaks bonds by YADE's tension-or-shear law instead (``shear_strength_ratio``; the only rule in 3D).
 
 Changes to the paper's geometry (issue 16; the defaults leave the block as the paper
-draws it): ``notch_depth`` x ``notch_height`` cuts a waterline notch into the front
-(+x) face before bonding (melt undercut, engines/model/front.py); ``bed_drop_x`` ends
-the floor that far behind the front face and continues it ``bed_drop_depth`` lower
-(engines/yade/bed_drop.py); ``crevasse_x`` cuts the bonds across a vertical surface crevasse
-that far behind the front, ``crevasse_depth`` deep (engines/model/front.py).
+draws it, and it does not calve: README "Known limits"): ``notch_depth`` x ``notch_height`` cuts a
+waterline notch into the front (+x) face before bonding (melt undercut, engines/model/front.py);
+``bed_drop_x`` ends the floor that far behind the front face and continues it ``bed_drop_depth`` lower
+(engines/yade/bed_drop.py; Figs. 2 and 3A: a 60 m block over a 15 m overhang, data/calving.table);
+``crevasse_x`` cuts the bonds across a vertical surface crevasse that far behind the front,
+``crevasse_depth`` deep (engines/model/front.py).
 """
 import os
 import sys
@@ -38,9 +44,10 @@ from engines.yade import bed_drop, bending_fracture, contacts, dashpot, fracture
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.WATER
                       + ["early_time", "fracture_start", "notch_depth", "notch_height", "bed_drop_x",
                          "bed_drop_depth", "crevasse_x", "crevasse_depth", "contact_stiffness", "fracture_rule", "bend_arm"],
-                      Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.01,
-                      damp_gravity=True, rho=1000.0, eps_c=5e-5, shear_strength_ratio=0.35,
-                      prestress="cryostatic", water_level=20.0,
+                      Lx=30.0, Lz=30.0, Ly=10.0, t_end=40.0, floor="soft", floor_friction=1.0, porosity=0.1,
+                      E=1.35e9, rho=1000.0, eps_c=1.5e-4, fracture_rule="hidem", dashpot=True,
+                      dashpot_mode="full", local_damping=0.0, shear_strength_ratio=0.35,
+                      prestress="none", water_level=20.0,
                       snapshots=[0.0, 1.0, 2.0, 5.0, 10.0, 20.0])
 
 

@@ -9,12 +9,18 @@ Two sections, each with its own producer:
   raw-mode Glen's-law sweep (analysis/glen_fit.py ``calibrate=1``, ``make calibrate-creep``).
 
 Writing one section keeps the other.  The file is replaced atomically.
+
+A third table lives in its own file, data/porosity_modulus.json, so that regenerating it does not make every run
+that reads data/calibration.json stale: the Young's modulus of the lattice with a fraction of its bonds broken at
+start (``porosity``), as a fraction of the intact lattice's, per dimension, from static linear solves of
+blocks over several seeds (yade_scripts/studies/calibrate.py ``part=porosity``, ``make calibrate-porosity``).
 """
 import json
 import os
 
 PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "data", "calibration.json")
 SECTIONS = ("hcp", "creep")
+POROSITY_PATH = os.path.join(os.path.dirname(PATH), "porosity_modulus.json")
 
 
 def load(path=PATH):
@@ -59,3 +65,32 @@ def creep_constant(dim, energy="full", path=PATH):
     (``melt_energy``), or None."""
     entry = load(path).get("creep", {}).get(creep_key(dim, energy))
     return None if entry is None else entry["c"]
+
+
+def write_porosity(value, path=POROSITY_PATH):
+    """Replace data/porosity_modulus.json (atomically)."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(value, f, indent=1)
+        f.write("\n")
+    os.replace(tmp, path)
+
+
+def porosity_factor(dim, porosity, path=POROSITY_PATH):
+    """E(porosity) / E(intact lattice) of a dimension, linear between the measured porosities (1 at 0), or None
+    beyond the largest one measured or without the file."""
+    if porosity <= 0:
+        return 1.0
+    try:
+        with open(path) as f:
+            rows = json.load(f)[f"{dim}d"]["rows"]
+    except (FileNotFoundError, KeyError):
+        return None
+    ps = [0.0] + [r["porosity"] for r in rows]
+    fs = [1.0] + [r["E_ratio"] for r in rows]
+    if porosity > ps[-1]:
+        return None
+    for (p0, f0), (p1, f1) in zip(zip(ps, fs), zip(ps[1:], fs[1:])):
+        if porosity <= p1:
+            return f0 + (f1 - f0) * (porosity - p0) / (p1 - p0)
+    return None

@@ -12,11 +12,17 @@ poisson_y, the cohesions and the sphere density so that the *assembly* has
 * bulk density rho over the volume each particle stands for (not the sphere's
   own volume), so a block's mass and buoyancy are those of solid ice.
 """
+import dataclasses
 import math
 from dataclasses import dataclass, asdict
 
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 
 from . import calibration, lattice, stiffness
+from .ice import porosity_mask
+
 
 def modulus_factor(dim, shear_ratio, alpha_kr):
     """C in E = C kn / a, and the lattice's Poisson ratio(s).
@@ -44,6 +50,28 @@ def measure_modulus_factor_3d(shear_ratio, alpha_kr, size=10):
     # (the finite-size error is 1e-2) and every CPU builds the same micro stiffness
     sig = lambda x: float(f"{x:.9g}")  # noqa: E731
     return sig(res["E"] / kn), {"nu_xz": sig(res["nu_xz"]), "nu_xy": sig(res["nu_xy"])}
+
+
+def measure_porosity_modulus(size, a, dim, porosity, seed, shear_ratio, alpha_kr):
+    """Young's modulus and Poisson ratio (nu_xz) of a block whose bonds a ``porosity`` breaks at start, drawn as
+    the scenes draw them (ice.porosity_mask, sorted bonds, the run's seed), by a static linear solve
+    (stiffness.static_tension): (E / E of the same block intact, nu).  Unit stiffnesses (the ratio is scale-free)."""
+    pk = lattice.build_packing(size, a, dim, seed=seed)
+    kn, R = 1.0, lattice.contact_radius(a, 0.0)
+    ks = shear_ratio * kn
+    kr = alpha_kr * ks * R * R
+    intact = stiffness.static_tension(pk, kn, ks, kr, kr, R)["E"]
+    order = np.array(sorted(map(tuple, pk.bonds.tolist())), dtype=np.int64)
+    bonds = order[~porosity_mask(len(order), porosity, seed)]
+    # the load-bearing block is its largest bonded piece: a boundary particle whose few bonds all broke is loose
+    # (it would make the stiffness matrix singular), and carries nothing
+    _, comp = connected_components(sp.coo_matrix((np.ones(len(bonds)), (bonds[:, 0], bonds[:, 1])),
+                                                 shape=(pk.n, pk.n)), directed=False)
+    keep = comp == np.bincount(comp).argmax()
+    rest = np.linalg.norm(pk.pos[bonds[:, 1]] - pk.pos[bonds[:, 0]], axis=1)
+    pk = lattice.subset(dataclasses.replace(pk, bonds=bonds, rest_length=rest), keep)
+    r = stiffness.static_tension(pk, kn, ks, kr, kr, R)
+    return r["E"] / intact, r["nu_xz"]
 
 
 @dataclass

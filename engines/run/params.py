@@ -144,7 +144,9 @@ P("packing", str, "regular", "-", "regular lattice or amorphous (jittered)", "pa
 P("jitter", float, 0.05, "-", "amorphous jitter amplitude as a fraction of a", "choice", lo=0, hi=0.1)
 P("porosity", float, 0.0, "-", "fraction of bonds broken at start (HiDEM's porosity)", "HiDEM", lo=0, hi=1, hi_open=True)
 # --- ice --------------------------------------------------------------------
-P("E", float, 1e9, "Pa", "Young's modulus of the ice assembly (calibrated)", "paper Sect. 2",
+P("E", float, 1e9, "Pa", "Young's modulus of the intact ice lattice (calibrated); a porosity > 0 softens the "
+  "assembly below it (0.975 E at porosity 0.01, 0.748 E at 0.1 in 2D: data/porosity_modulus.json, the run's "
+  "E_assembly_Pa)", "paper Sect. 2",
   lo=1e5, hi=1e12)
 P("rho", float, 917.0, "kg/m^3", "bulk density of ice", "Cuffey & Paterson 2010; paper: 1000",
   lo=1.0, hi=1e4)

@@ -30,6 +30,7 @@ import types
 
 import numpy as np
 
+from ..model import calibration
 from ..yade import block, env as yade_env
 from . import params as P
 from . import runner as R
@@ -140,6 +141,10 @@ class Sim:
                       block_size_effective_m=self.setup.packing.size, local_damping=self.setup.damping,
                       micro=self.setup.micro.asdict(), total_mass_kg=r.total_mass,
                       p_wave_speed=math.sqrt(self.vals["E"] / (self.vals["rho"] * self.vals.get("mass_scale", 1.0))))
+        f = calibration.porosity_factor(self.setup.packing.dim, v["porosity"])
+        # the assembly's Young's modulus: E is the intact lattice's, and the porosity's broken bonds soften it
+        # (data/porosity_modulus.json, make calibrate-porosity; None beyond the porosities measured there)
+        r.info["E_assembly_Pa"] = None if f is None else float(f"{v['E'] * f:.4g}")
         mp = self.setup.micro
         r.info["bond_energy_max_J"] = nb * 0.5 * mp.break_force ** 2 * (
             1.0 / mp.kn + (self.vals["shear_strength_ratio"] ** 2 / mp.ks if mp.ks > 0 else 0.0))

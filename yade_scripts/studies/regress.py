@@ -66,6 +66,8 @@ TABLE = {p.name: p for p in (
           "choice (make regress-update)"),
     Param("spread", bool, False, "-", "re-measure each number's deviation under dt moved by 1-3 ulp and set kinds "
           "and tolerances in data/golden.json", "choice (make regress-spread)"),
+    Param("cases", str, "", "-", "only these cases (comma-separated names in data/golden.json; empty: every case); "
+          "update and spread then rewrite only theirs", "choice (a case whose scene changed)"),
     Param("runs", int, 6, "-", "spread: perturbed runs per case (the first of dt moved by -3, -2, -1, +1, +2, "
           "+3 ulp)", "choice", lo=1, hi=len(ULPS)),
 )}
@@ -210,6 +212,12 @@ def classify(case, base, perturbed, ulps, default_rel):
 def options(argv):
     """The options as a dict (TABLE); raises ParamError."""
     opts, _ = params.parse(TABLE, argv)
+    if opts["cases"]:
+        with open(GOLDEN) as f:
+            known = {c["name"] for c in json.load(f)["cases"]}
+        unknown = sorted(set(opts["cases"].split(",")) - known)
+        if unknown:
+            raise ParamError("cases", f"not in data/golden.json: {', '.join(unknown)}")
     for k in ("spread", "update"):
         if opts[k] and opts["kernel"] != "native":
             raise ParamError(k, "golden values are written from the native kernels only")
@@ -225,6 +233,8 @@ def main(argv):
     with open(GOLDEN) as f:
         gold = json.load(f)
     cases = [c for c in gold["cases"] if c.get("fast") or not opts["fast"]]
+    if opts["cases"]:
+        cases = [c for c in cases if c["name"] in opts["cases"].split(",")]
     if opts["spread"]:
         for line in measure_spread(gold, cases, jobs, opts["runs"]):
             print(line)
