@@ -44,6 +44,17 @@ def wall(r):
     return float(r.manifest.get("wall_s", float("nan")))
 
 
+def glen_common(root):
+    """The Glen runs complete under both models (the full model has no mass-scaled rows: the dashpot refuses
+    mass scaling), so that both fits rest on the same stresses."""
+    have = []
+    for m in MODELS:
+        d = os.path.join(root, m)
+        have.append({x for x in (os.listdir(d) if os.path.isdir(d) else [])
+                     if x.startswith("glen2d_") and run(root, m, x)[0] is not None})
+    return sorted(have[0] & have[1])
+
+
 def measure(root):
     """{model: {result: value}} and a list of what is missing."""
     out, missing = {m: {} for m in MODELS}, []
@@ -76,11 +87,11 @@ def measure(root):
             s = r.summary
             d["draft_rel"] = s["draft_fraction"] / s["archimedes_fraction"] - 1.0
             d["float_wall_s"] = wall(r)
-        glen = sorted(x for x in os.listdir(os.path.join(root, m)) if x.startswith("glen2d_")) \
-            if os.path.isdir(os.path.join(root, m)) else []
-        ok = [os.path.join(root, m, x) for x in glen if run(root, m, x)[0] is not None]
-        missing += [run(root, m, x)[1] for x in glen if run(root, m, x)[0] is None]
-        if len(ok) >= 3:
+        ok = [os.path.join(root, m, x) for x in glen_common(root)]
+        d_m = os.path.join(root, m)
+        missing += [why for x in sorted(os.listdir(d_m) if os.path.isdir(d_m) else []) if x.startswith("glen2d_")
+                    for _, why in [run(root, m, x)] if why]
+        if len(ok) >= 2:
             f = glen_fit.fit(glen_fit.load_runs(ok))
             rows = glen_fit.load_runs(ok)
             d["glen"] = {"n": f["n"], "n_err": f["n_err"], "A_rel": f["A_n3"] / rows[0]["A_req"] - 1.0,
@@ -118,7 +129,7 @@ def render(res, missing, runs):
         ("failure strain (pull)", "ε_c", g(D, "eps_fail_rel", pct), g(F, "eps_fail_rel", pct)),
         ("draft of a floating block (10 × 10 m)", "Archimedes ρ/ρ_w", g(D, "draft_rel", lambda x: pct(x, 2)),
          g(F, "draft_rel", lambda x: pct(x, 2))),
-        ("Glen's n (2D sweep)", "3", g(D, "glen", lambda x: f"{x['n']:.2f} ± {x['n_err']:.2f}"),
+        (f"Glen's n (2D, the {len(glen_common(runs))} stresses both models ran)", "3", g(D, "glen", lambda x: f"{x['n']:.2f} ± {x['n_err']:.2f}"),
          g(F, "glen", lambda x: f"{x['n']:.2f} ± {x['n_err']:.2f}")),
         ("Glen's A at n = 3", "A asked", g(D, "glen", lambda x: pct(x["A_rel"])),
          g(F, "glen", lambda x: pct(x["A_rel"]))),
@@ -142,7 +153,9 @@ def render(res, missing, runs):
              "modulus (`data/porosity_modulus.json`), and the paper's C′ = 1e5 N s/m as Eq. 1's dashpot on the whole "
              "relative velocity of touching pairs in place of local damping (the static modulus runs relax with the "
              "scene's local damping under both). No case here breaks a bond by bending, so HiDEM's fracture rule "
-             "(the calving scene's) does not enter. Each number is against one from outside the code.", "",
+             "(the calving scene's) does not enter. The Glen sweep runs its lowest stresses mass-scaled, which the scenes "
+             "refuse with the dashpot (it would weaken C′ against the inertia), so both models' Glen fits rest on the "
+             "stresses the full model ran. Each number is against one from outside the code.", "",
              "| result | reference | defaults | full model |", "|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows]
     if cost:

@@ -15,7 +15,8 @@ breaks a bond by bending.  The cases (the runs behind the README's status rows, 
 * ``pull``: tension.py, the verification's pull to failure (failure strain against eps_c);
 * ``float``: yade_scripts/block.py floating free, the draft against Archimedes' rho / rho_w
   (tests/test_water.py's block);
-* ``glen``: yade_scripts/glen_creep.py, the 2D rows of data/glen_creep.table (Glen's n and A);
+* ``glen``: yade_scripts/glen_creep.py, the 2D rows of data/glen_creep.table (Glen's n and A; under the full model
+  without the two rows the sweep runs mass-scaled, see jobs_list);
 * ``fig4``: yade_scripts/spreading.py at its defaults (Fig. 4's block), then analysis/spreading_compare.py
   against the FEM.
 
@@ -86,11 +87,19 @@ def full_words(scene, words):
     return words + extra + [f"E={E:.6g}"]
 
 
+def mass_scaled(words):
+    return any(w.startswith("mass_scale=") and float(w.split("=", 1)[1]) > 1 for w in words)
+
+
 def jobs_list(runs):
+    """Every case under both models, except under the full model the Glen rows the sweep runs mass-scaled: the
+    scenes refuse mass scaling with the dashpot (it would weaken C' against the inertia), and without it the lowest
+    stress costs about 10 times its steps; analysis/full_model.py fits both models over the stresses both have."""
     out = []
     for name, scene, both, default_only in cases():
         out.append((os.path.join(runs, "defaults", name), scene, both + default_only))
-        out.append((os.path.join(runs, "full", name), scene, full_words(scene, both)))
+        if not mass_scaled(both):
+            out.append((os.path.join(runs, "full", name), scene, full_words(scene, both)))
     return out
 
 

@@ -1,0 +1,53 @@
+"""The lattice's modulus against its porosity (data/porosity_modulus.json, make calibrate-porosity).
+
+Physics from outside the code:
+* the Voigt (affine) bound: a network with a fraction p of its bonds removed is at most (1 - p) as stiff,
+  since the affine strain of the intact lattice is an admissible field whose energy falls by that fraction;
+* the central-force effective-medium estimate for a diluted lattice of coordination z in d dimensions
+  (Feng, Thorpe and Garboczi 1985: E / E0 = 1 - p / (1 - 2d/z), i.e. 1 - 3p for the triangular lattice, 1 - 2p for
+  HCP) is a floor: the bonds' shear and bending springs only stiffen the network that central forces leave;
+* the calibration is made by static linear solves on one block; YADE's own dynamic relaxation of another block
+  (tension.py) at E / factor must give the assembly back its E.
+"""
+import json
+import os
+
+import pytest
+
+from conftest import ROOT
+from engines.model import calibration
+
+ROWS = json.load(open(os.path.join(ROOT, "data", "porosity_modulus.json")))
+COORD = {2: 6, 3: 12}
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_measured_modulus_between_the_voigt_bound_and_central_force_emt(dim):
+    rows = ROWS[f"{dim}d"]["rows"]
+    assert len(rows) >= 4
+    for r in rows:
+        p, f = r["porosity"], r["E_ratio"]
+        assert 1 - p / (1 - 2 * dim / COORD[dim]) < f < 1 - p, r
+    ratios = [r["E_ratio"] for r in rows]
+    assert ratios == sorted(ratios, reverse=True)
+
+
+def test_factor_interpolates_and_refuses_beyond_the_table():
+    rows = ROWS["2d"]["rows"]
+    assert calibration.porosity_factor(2, 0.0) == 1.0
+    assert calibration.porosity_factor(2, rows[0]["porosity"]) == pytest.approx(rows[0]["E_ratio"])
+    mid = 0.5 * (rows[2]["porosity"] + rows[3]["porosity"])
+    assert calibration.porosity_factor(2, mid) == pytest.approx(0.5 * (rows[2]["E_ratio"] + rows[3]["E_ratio"]))
+    assert calibration.porosity_factor(2, rows[-1]["porosity"] + 0.01) is None
+
+
+@pytest.mark.slow
+def test_yade_static_tension_gives_the_assembly_its_modulus(scene_runner):
+    """A 40 m x 20 m bar at porosity 0.1 (seed 7, a block and seed the calibration did not use), E raised by the
+    factor: YADE's relaxed static tension measures the assembly's modulus within the seeds' spread (about 3 %)."""
+    f = calibration.porosity_factor(2, 0.1)
+    r = scene_runner("tension", "snapshots=[0]", "Lx=40", "Lz=20", "t_end=2", "seed=7", "porosity=0.1",
+                     f"E={1e9 / f:.6g}")
+    assert r.rc == 0, r.stderr[-2000:]
+    assert r.summary["E_measured_Pa"] == pytest.approx(1e9, rel=0.06)
+    assert r.manifest["info"]["E_assembly_Pa"] == pytest.approx(1e9, rel=1e-3)
