@@ -72,21 +72,14 @@ def measure(root):
             d["E_rel"] = [float(x) for x in a[:, 0] / E_ASKED - 1.0]
             d["nu"] = [float(x) for x in a[:, 1]]
             d["modulus_wall_s"] = float(a[:, 2].mean())
-        r, why = run(root, m, "pull")
-        if r is None:
-            missing.append(why)
-        else:
-            s = r.summary
-            d["eps_fail_rel"] = s["strain_at_peak"] / s["eps_c_target"] - 1.0
-            d["peak_stress_Pa"] = s["peak_stress_Pa"]
-            d["pull_wall_s"] = wall(r)
-        r, why = run(root, m, "float")
-        if r is None:
-            missing.append(why)
-        else:
-            s = r.summary
-            d["draft_rel"] = s["draft_fraction"] / s["archimedes_fraction"] - 1.0
-            d["float_wall_s"] = wall(r)
+        for case, read in (("pull", lambda s: {"eps_fail_rel": s["strain_at_peak"] / s["eps_c_target"] - 1.0,
+                                                "peak_stress_Pa": s["peak_stress_Pa"]}),
+                           ("float", lambda s: {"draft_rel": s["draft_fraction"] / s["archimedes_fraction"] - 1.0})):
+            r, why = run(root, m, case)
+            if r is None:
+                missing.append(why)
+            else:
+                d.update(read(r.summary), **{f"{case}_wall_s": wall(r)})
         ok = [os.path.join(root, m, x) for x in glen_common(root)]
         d_m = os.path.join(root, m)
         missing += [why for x in sorted(os.listdir(d_m) if os.path.isdir(d_m) else []) if x.startswith("glen2d_")

@@ -40,9 +40,14 @@ def update(section, value, note=None, path=PATH):
     cal[section] = value
     if note is not None:
         cal.setdefault("notes", {})[section] = note
+    _write(cal, path)
+
+
+def _write(value, path):
+    """Write ``value`` as JSON to ``path`` atomically (a temporary file, then a rename)."""
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        json.dump(cal, f, indent=1)
+        json.dump(value, f, indent=1)
         f.write("\n")
     os.replace(tmp, path)
 
@@ -69,11 +74,7 @@ def creep_constant(dim, energy="full", path=PATH):
 
 def write_porosity(value, path=POROSITY_PATH):
     """Replace data/porosity_modulus.json (atomically)."""
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(value, f, indent=1)
-        f.write("\n")
-    os.replace(tmp, path)
+    _write(value, path)
 
 
 def porosity_factor(dim, porosity, path=POROSITY_PATH):
