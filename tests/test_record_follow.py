@@ -65,7 +65,9 @@ def test_followed_records_equal_full_scans_through_a_breakup(tmp_path):
     hundreds of pieces in its first second, against the floor: bond, contact and fragment counts are the full
     scan's at every record, the snapshots hold the same bonds, and the largest overlap differs by no more than
     the bound the manifest states."""
-    words = ["prestress=none", "eps_c=5e-5", "t_end=1", "snapshots=[0.5]"]
+    words = ["prestress=none", "eps_c=5e-5", "t_end=1", "snapshots=[0.5]",
+             # the model this breakup was measured under (calving.py's defaults until issue 16's full model)
+             "fracture_rule=yade", "dashpot=0", "local_damping=-1", "damp_gravity=1", "porosity=0.01", "E=1e9"]
     mf, fol = _run(tmp_path / "auto", *words)
     mf_full, full = _run(tmp_path / "full", *words, "record_scan=full")
     info = mf["info"]["record_scan"]
@@ -79,7 +81,7 @@ def test_followed_records_equal_full_scans_through_a_breakup(tmp_path):
 
 
 @pytest.mark.parametrize("scene,words,reason", [
-    ("calving.py", ["t_end=0.01"], "rest offset"),                    # the cryostatic prestress moves unp
+    ("calving.py", ["t_end=0.01", "prestress=cryostatic"], "rest offset"),   # the cryostatic prestress moves unp
     ("block.py", ["creep=1", "t_end=0.01"], "creep"),                  # refreezing bonds pairs
 ])
 def test_records_scan_everything_where_bonds_may_form_or_rest_offset(scene, words, reason, tmp_path):
