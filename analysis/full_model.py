@@ -58,6 +58,7 @@ def glen_common(root):
 def measure(root):
     """{model: {result: value}} and a list of what is missing."""
     out, missing = {m: {} for m in MODELS}, []
+    glen = glen_common(root)
     for m in MODELS:
         d = out[m]
         mods = []
@@ -80,13 +81,13 @@ def measure(root):
                 missing.append(why)
             else:
                 d.update(read(r.summary), **{f"{case}_wall_s": wall(r)})
-        ok = [os.path.join(root, m, x) for x in glen_common(root)]
+        ok = [os.path.join(root, m, x) for x in glen]
         d_m = os.path.join(root, m)
         missing += [why for x in sorted(os.listdir(d_m) if os.path.isdir(d_m) else []) if x.startswith("glen2d_")
                     for _, why in [run(root, m, x)] if why]
         if len(ok) >= 2:
-            f = glen_fit.fit(glen_fit.load_runs(ok))
             rows = glen_fit.load_runs(ok)
+            f = glen_fit.fit(rows)
             d["glen"] = {"n": f["n"], "n_err": f["n_err"], "A_rel": f["A_n3"] / rows[0]["A_req"] - 1.0,
                          "runs": len(ok), "wall_s": float(sum(wall(RunFolder(p)) for p in ok))}
         r, why = run(root, m, "fig4")
@@ -122,7 +123,7 @@ def render(res, missing, runs):
         ("failure strain (pull)", "ε_c", g(D, "eps_fail_rel", pct), g(F, "eps_fail_rel", pct)),
         ("draft of a floating block (10 × 10 m)", "Archimedes ρ/ρ_w", g(D, "draft_rel", lambda x: pct(x, 2)),
          g(F, "draft_rel", lambda x: pct(x, 2))),
-        (f"Glen's n (2D, the {len(glen_common(runs))} stresses both models ran)", "3", g(D, "glen", lambda x: f"{x['n']:.2f} ± {x['n_err']:.2f}"),
+        (f"Glen's n (2D, the {D.get('glen', {}).get('runs', 0)} stresses both models ran)", "3", g(D, "glen", lambda x: f"{x['n']:.2f} ± {x['n_err']:.2f}"),
          g(F, "glen", lambda x: f"{x['n']:.2f} ± {x['n_err']:.2f}")),
         ("Glen's A at n = 3", "A asked", g(D, "glen", lambda x: pct(x["A_rel"])),
          g(F, "glen", lambda x: pct(x["A_rel"]))),

@@ -18,6 +18,8 @@ blocks over several seeds (yade_scripts/studies/calibrate.py ``part=porosity``, 
 import json
 import os
 
+import numpy as np
+
 PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "data", "calibration.json")
 SECTIONS = ("hcp", "creep")
 POROSITY_PATH = os.path.join(os.path.dirname(PATH), "porosity_modulus.json")
@@ -88,10 +90,6 @@ def porosity_factor(dim, porosity, path=POROSITY_PATH):
     except (FileNotFoundError, KeyError):
         return None
     ps = [0.0] + [r["porosity"] for r in rows]
-    fs = [1.0] + [r["E_ratio"] for r in rows]
     if porosity > ps[-1]:
         return None
-    for (p0, f0), (p1, f1) in zip(zip(ps, fs), zip(ps[1:], fs[1:])):
-        if porosity <= p1:
-            return f0 + (f1 - f0) * (porosity - p0) / (p1 - p0)
-    return None
+    return float(np.interp(porosity, ps, [1.0] + [r["E_ratio"] for r in rows]))

@@ -13,6 +13,7 @@ poisson_y, the cohesions and the sphere density so that the *assembly* has
   own volume), so a block's mass and buoyancy are those of solid ice.
 """
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, asdict
 
@@ -52,15 +53,27 @@ def measure_modulus_factor_3d(shear_ratio, alpha_kr, size=10):
     return sig(res["E"] / kn), {"nu_xz": sig(res["nu_xz"]), "nu_xy": sig(res["nu_xy"])}
 
 
+def _unit_stiffness(a, shear_ratio, alpha_kr):
+    """kn = 1 and the ks, kr and contact radius that go with it (the lattice's ratios are scale-free)."""
+    R = lattice.contact_radius(a, 0.0)
+    ks = shear_ratio
+    return 1.0, ks, alpha_kr * ks * R * R, R
+
+
+@functools.lru_cache(maxsize=None)
+def _intact_modulus(size, a, dim, shear_ratio, alpha_kr):
+    """The static modulus of the intact regular block (the same for every seed: the seed only jitters)."""
+    kn, ks, kr, R = _unit_stiffness(a, shear_ratio, alpha_kr)
+    return stiffness.static_tension(lattice.build_packing(size, a, dim), kn, ks, kr, kr, R)["E"]
+
+
 def measure_porosity_modulus(size, a, dim, porosity, seed, shear_ratio, alpha_kr):
     """Young's modulus and Poisson ratio (nu_xz) of a block whose bonds a ``porosity`` breaks at start, drawn as
     the scenes draw them (ice.porosity_mask, sorted bonds, the run's seed), by a static linear solve
     (stiffness.static_tension): (E / E of the same block intact, nu).  Unit stiffnesses (the ratio is scale-free)."""
     pk = lattice.build_packing(size, a, dim, seed=seed)
-    kn, R = 1.0, lattice.contact_radius(a, 0.0)
-    ks = shear_ratio * kn
-    kr = alpha_kr * ks * R * R
-    intact = stiffness.static_tension(pk, kn, ks, kr, kr, R)["E"]
+    kn, ks, kr, R = _unit_stiffness(a, shear_ratio, alpha_kr)
+    intact = _intact_modulus(tuple(size), a, dim, shear_ratio, alpha_kr)
     order = np.array(sorted(map(tuple, pk.bonds.tolist())), dtype=np.int64)
     bonds = order[~porosity_mask(len(order), porosity, seed)]
     # the load-bearing block is its largest bonded piece: a boundary particle whose few bonds all broke is loose

@@ -24,14 +24,13 @@ Each case runs into RUNS/<model>/<case> (model ``defaults`` or ``full``) through
 complete run is kept, so a killed study resumes where it stopped.  analysis/full_model.py writes the page.
 """
 import os
-import shlex
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
 from analysis.run_folder import RunFolder, RunFolderError
 from engines.model import calibration
-from engines.run import launch, params
+from engines.run import batch, launch, params
 from engines.run.params import Param, ParamError
 
 ROOT = launch.ROOT
@@ -45,37 +44,30 @@ FULL = ["dashpot=1", "dashpot_mode=full", "local_damping=0", f"porosity={POROSIT
 
 
 def glen_rows():
-    """The 2D rows of data/glen_creep.table as (description, words)."""
-    path = os.path.join(ROOT, "data", "glen_creep.table")
-    lines = [ln for ln in open(path) if ln.strip() and not ln.startswith("#")]
-    head = lines[0].split()
-    out = []
-    for ln in lines[1:]:
-        vals = dict(zip(head, shlex.split(ln)))
-        if vals["dim"] != "2":
-            continue
-        words = [f"{k.lstrip('!')}={v}" for k, v in vals.items() if k not in ("description", "out")
-                 and not k.startswith("!")]
-        out.append((vals["description"], words))
-    return out
+    """The 2D rows of data/glen_creep.table as (description, words), read as the batch reads a table (its out
+    column left to the study)."""
+    header, jobs = batch.table_lines(os.path.join(ROOT, "data", "glen_creep.table"))
+    return [(vals["description"], [w for w in batch.scene_words(header, vals) if not w.startswith("out=")])
+            for _, vals in jobs if vals["dim"] == "2"]
 
 
 def cases():
-    """(case, scene, words under both models, words under the defaults only)."""
-    c = [(f"modulus_seed{s}", "tension", ["snapshots=[0]", "Lx=40", "Lz=20", "t_end=2", f"seed={s}"], [])
+    """(case, scene, words under both models, words under the defaults only, whether the full model's dashpot
+    replaces the case's damping: not for the static modulus, whose local damping only relaxes the load)."""
+    c = [(f"modulus_seed{s}", "tension", ["snapshots=[0]", "Lx=40", "Lz=20", "t_end=2", f"seed={s}"], [], False)
          for s in (1, 2, 3)]
     c.append(("pull", "tension", ["load=pull", "t_end=1.5", "strain_rate=1e-3", "record_every=0.002"],
-              ["local_damping=0.2"]))
+              ["local_damping=0.2"], True))
     c.append(("float", "block", ["water=1", "floor=none", "Lx=10", "Lz=10", "water_level=9.0", "t_end=30",
-                                 "record_every=0.05"], ["local_damping=0"]))
-    c += [(name, "glen_creep", words, []) for name, words in glen_rows()]
-    c.append(("fig4", "spreading", [], []))
+                                 "record_every=0.05"], ["local_damping=0"], True))
+    c += [(name, "glen_creep", words, [], True) for name, words in glen_rows()]
+    c.append(("fig4", "spreading", [], [], True))
     return c
 
 
-def full_words(scene, words):
-    """The full model's words for a case: the dashpot, the porosity, and E so that the assembly keeps the
-    scene's modulus (the static modulus case keeps the scene's local damping as its relaxation)."""
+def full_words(scene, words, damping=True):
+    """The full model's words for a case: the porosity, E so that the assembly keeps the scene's modulus, and
+    (``damping``) the dashpot in place of local damping."""
     tab = launch.load_scene(scene).TABLE
     vals = {**{k: p.default for k, p in tab.items()}, **dict(w.split("=", 1) for w in words)}
     dim = int(vals.get("dim", 2))
@@ -83,7 +75,7 @@ def full_words(scene, words):
     if f is None:
         raise ParamError("porosity", f"no measured modulus at {POROSITY} in {dim}D (make calibrate-porosity)")
     E = float(vals["E"]) / f
-    extra = FULL if "snapshots=[0]" not in words else [f"porosity={POROSITY}"]
+    extra = FULL if damping else [f"porosity={POROSITY}"]
     return words + extra + [f"E={E:.6g}"]
 
 
@@ -96,10 +88,10 @@ def jobs_list(runs):
     scenes refuse mass scaling with the dashpot (it would weaken C' against the inertia), and without it the lowest
     stress costs about 10 times its steps; analysis/full_model.py fits both models over the stresses both have."""
     out = []
-    for name, scene, both, default_only in cases():
+    for name, scene, both, default_only, damping in cases():
         out.append((os.path.join(runs, "defaults", name), scene, both + default_only))
         if not mass_scaled(both):
-            out.append((os.path.join(runs, "full", name), scene, full_words(scene, both)))
+            out.append((os.path.join(runs, "full", name), scene, full_words(scene, both, damping)))
     return out
 
 

@@ -212,10 +212,11 @@ def classify(case, base, perturbed, ulps, default_rel):
 def options(argv):
     """The options as a dict (TABLE); raises ParamError."""
     opts, _ = params.parse(TABLE, argv)
+    opts["cases"] = [c for c in opts["cases"].split(",") if c]
     if opts["cases"]:
         with open(GOLDEN) as f:
             known = {c["name"] for c in json.load(f)["cases"]}
-        unknown = sorted(set(opts["cases"].split(",")) - known)
+        unknown = sorted(set(opts["cases"]) - known)
         if unknown:
             raise ParamError("cases", f"not in data/golden.json: {', '.join(unknown)}")
     for k in ("spread", "update"):
@@ -234,7 +235,7 @@ def main(argv):
         gold = json.load(f)
     cases = [c for c in gold["cases"] if c.get("fast") or not opts["fast"]]
     if opts["cases"]:
-        cases = [c for c in cases if c["name"] in opts["cases"].split(",")]
+        cases = [c for c in cases if c["name"] in opts["cases"]]
     if opts["spread"]:
         for line in measure_spread(gold, cases, jobs, opts["runs"]):
             print(line)
