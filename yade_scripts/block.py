@@ -13,7 +13,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines.run import params, scene  # noqa: E402
-from engines.yade import creep, water  # noqa: E402
+from engines.yade import creep, dashpot, water  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["creep"] + params.CREEP +
                       ["water"] + params.WATER, Lx=10.0, Lz=10.0, t_end=1.0)
@@ -37,6 +37,7 @@ def engines(sim):
         b.resetter,              # ForceResetter
         b.collider,              # InsertionSortCollider: spheres and floor boxes
         b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        dashpot.engine(sim),     # PyRunner: C' on relative velocities (None unless dashpot=1), before the integrator
         b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
         creep.engine(sim) if sim.vals["creep"] else None,   # PyRunner every melt_period steps: Glen creep
         water.engine(sim) if sim.vals["water"] else None,   # PyRunner every water_period steps: buoyancy, drag

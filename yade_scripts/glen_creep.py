@@ -24,7 +24,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines.model import strain  # noqa: E402
 from engines.run import params, scene  # noqa: E402
-from engines.yade import creep, loading  # noqa: E402
+from engines.yade import creep, dashpot, loading  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + params.CREEP + ["stress", "confining", "mass_scale"]
                       + ["relax_volume", "relax_break_stretch", "relax_flip"],
@@ -83,6 +83,7 @@ def engines(sim):
         b.resetter,              # ForceResetter
         b.collider,              # InsertionSortCollider: spheres and floor boxes
         b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        dashpot.engine(sim),     # PyRunner: C' on relative velocities (None unless dashpot=1), before the integrator
         b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
         creep.engine(sim),       # PyRunner every melt_period steps: melting and refreezing (Glen creep)
     ]

@@ -14,7 +14,7 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"  # before numpy: the eigensolver for dt
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(sys.argv[0]))))
 from engines.model import strain  # noqa: E402
 from engines.run import params, scene  # noqa: E402
-from engines.yade import loading  # noqa: E402
+from engines.yade import dashpot, loading  # noqa: E402
 
 TABLE = params.select(params.RUN + params.BLOCK + params.ICE + params.ENV + ["load", "load_strain", "strain_rate"],
                       Lx=20.0, Lz=8.0, Ly=6.0, floor="none", g=0.0, t_end=0.5, local_damping=0.7)
@@ -54,6 +54,7 @@ def engines(sim):
         b.resetter,              # ForceResetter
         b.collider,              # InsertionSortCollider: spheres and floor boxes
         b.interactions,          # InteractionLoop: cohesive-frictional beams, contacts
+        dashpot.engine(sim),     # PyRunner: C' on relative velocities (None unless dashpot=1), before the integrator
         b.newton,                # NewtonIntegrator: leapfrog, gravity, local damping
     ]
 
