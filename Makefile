@@ -11,7 +11,7 @@ deps     = $(shell $(PY) -m engines.run.deps $(1))
 FIG     := figures
 RUNS    := runs
 
-.PHONY: setup test test-slow figures figures-serial bench calibrate calibrate-porosity calibrate-creep verification glen creep-k finite-strain weertman spreading-shapes mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
+.PHONY: setup test test-slow figures figures-serial bench calibrate calibrate-porosity calibrate-creep calibrate-creep-porous verification glen creep-k finite-strain weertman spreading-shapes mpy-block mpy-pyrunner stability regress regress-update regress-spread clean help
 
 help:
 	@echo "make figures   every paper scene that exists, default resolution -> figures/ (FIGURE_JOBS=2 simulations at a time)"
@@ -22,6 +22,7 @@ help:
 	@echo "make calibrate regenerate data/calibration.json (HCP modulus factor)"
 	@echo "make calibrate-porosity  regenerate data/porosity_modulus.json (the lattice's modulus against its porosity)"
 	@echo "make calibrate-creep  re-measure the creep lattice constant (raw-mode Glen sweep)"
+	@echo "make calibrate-creep-porous  the creep lattice constant at porosity 0.1 under the calving scene's full model (2D) -> data/creep_porosity.json"
 	@echo "make glen      Glen's-law sweep (2D and 3D) -> figures/glen_law.png"
 	@echo "make creep-k   strain-rate error against the melt period K -> figures/creep_K_study.png"
 	@echo "make finite-strain  Glen's A at finite strain with the area rule and flips on and off -> report/finite_strain.md"
@@ -117,6 +118,14 @@ calibrate-creep: setup
 	$(PY) -m engines.run.batch data/glen_creep.table yade_scripts/glen_creep.py jobs=2 creep_mode=raw A=2e-20 \
 	  melt_energy=deviatoric 'out=runs/glen_raw_deviatoric/{description}'
 	$(PY) analysis/glen_fit.py calibrate=1 $(patsubst runs/glen/%,runs/glen_raw_deviatoric/%,$(GLEN_RUNS))
+
+# make calibrate-creep-porous: c of the lattice with a tenth of its bonds broken at start, under the calving scene's
+# full model (E raised by the porosity's softening, C' as a dashpot, no local damping), raw 2D sweep at
+# A_raw = 2e-20 without mass scaling, both melt energies (yade_scripts/studies/creep_porosity.py, about 30 CPU-min)
+# -> data/creep_porosity.json, which scenes read at porosity 0.1 (kept out of data/calibration.json, so that it
+# does not make every creep run stale).
+calibrate-creep-porous: setup
+	$(PY) -m yade_scripts.studies.creep_porosity jobs=$(if $(jobs),$(jobs),2)
 
 CREEPK_RUNS = $(shell sed -n "s/^\(k[0-9]*\|th[0-9.]*\) .*/runs\/creep_k\/\1/p" data/creep_k.table)
 creep-k: $(FIG)/creep_K_study.png
@@ -364,7 +373,7 @@ $(FIG)/fig4_spreading.png: $(FIG4_RUN)/manifest.json $(call deps,analysis/spread
 full-model: report/full_model.md
 $(RUNS)/full_model/.done: $(call deps,yade_scripts/studies/full_model.py yade_scripts/tension.py yade_scripts/block.py \
 		yade_scripts/glen_creep.py yade_scripts/spreading.py) data/glen_creep.table data/porosity_modulus.json \
-		data/calibration.json | setup
+		data/calibration.json data/creep_porosity.json | setup
 	$(PY) -m yade_scripts.studies.full_model jobs=$(if $(jobs),$(jobs),2)
 	touch $@
 report/full_model.md: $(RUNS)/full_model/.done $(call deps,analysis/full_model.py analysis/glen_fit.py)

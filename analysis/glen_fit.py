@@ -21,11 +21,20 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis.run_folder import RunFolder, RunFolderError, as_argument, parse_command_line  # noqa: E402
 from engines.run import params  # noqa: E402
 
+CREEP_POROSITY_NOTE = ("c = A_measured / A_raw of the melt/refreeze engine on a lattice with a fraction `porosity` of "
+                       "its bonds broken at start, per dimension and melt energy (keys as data/calibration.json's creep "
+                       "section), measured in raw mode (A_raw = 2e-20) by yade_scripts/glen_creep.py under the calving "
+                       "scene's full model (E raised by data/porosity_modulus.json's factor, the dashpot C' in place "
+                       "of local damping), over the sweep's stresses that run without mass scaling. Regenerate: make "
+                       "calibrate-creep-porous.")
+
 PARAMS = {
     "out": params.Param("out", str, "", "-", "JSON file of the fits per dimension (empty: not written)", "choice"),
     "fig": params.Param("fig", str, "", "-", "figure of the strain rates and fits (empty: not drawn)", "choice"),
     "calibrate": params.Param("calibrate", bool, False, "-", "update the creep lattice constant c in "
                               "data/calibration.json from raw-mode runs", "make calibrate-creep"),
+    "source": params.Param("source", str, "make calibrate-creep", "-", "what the calibration entry names as its "
+                           "source", "choice"),
 }
 
 
@@ -40,6 +49,9 @@ def load_runs(dirs):
             rows.append({"run": d, "dim": p["dim"], "tau": s["tau_e_Pa"], "rate": s["eps_e_rate_per_s"],
                          "err": s["eps_e_rate_err"], "A_req": s["A_requested"], "A_raw": s["A_raw"],
                          "mode": p["creep_mode"], "K": p["melt_period"], "energy": p.get("melt_energy", "full"),
+                         "porosity": p.get("porosity", 0.0),
+                         "damping": (f"dashpot C'={p['contact_damping']:g} {p.get('dashpot_mode', 'normal')}"
+                                     if p.get("dashpot") else f"local damping {m['info'].get('local_damping', 0):.3g}"),
                          "wall_s": m["wall_s"], "max_lambda_dt": s.get("max_lambda_dt")})
         except KeyError as e:
             raise RunFolderError(f"run {d} is not a glen_creep run (no {e.args[0]!r})") from None
@@ -102,6 +114,8 @@ def main(argv):
             raise params.ParamError("calibrate", "needs runs with creep_mode=raw")
         if opts["calibrate"] and len({r["energy"] for r in rows}) > 1:
             raise params.ParamError("calibrate", "needs runs of one melt_energy")
+        if opts["calibrate"] and len({r["porosity"] for r in rows}) > 1:
+            raise params.ParamError("calibrate", "needs runs of one porosity")
     except params.ParamError as e:
         params.fail(e)
     groups = {}
@@ -127,10 +141,18 @@ def main(argv):
         from engines.model import calibration
         creep = dict(calibration.load().get("creep", {}))
         for dim, f in fits.items():
-            creep[calibration.creep_key(dim, f["runs"][0]["energy"])] = {
-                "c": f["c_measured"], "source": "make calibrate-creep: " + ", ".join(
-                    f"tau={r['tau']:.3g} Pa c={r['rate'] / r['tau'] ** 3 / r['A_raw']:.3f}" for r in f["runs"])}
-        calibration.update("creep", creep)
+            r0 = f["runs"][0]
+            row = {"c": f["c_measured"], "source": opts["source"] + ": " + ", ".join(
+                f"tau={r['tau']:.3g} Pa c={r['rate'] / r['tau'] ** 3 / r['A_raw']:.3f}" for r in f["runs"])}
+            if r0["porosity"] > calibration.CREEP_POROSITY_INTACT:
+                calibration.update_creep_porosity(
+                    calibration.creep_key(dim, r0["energy"]),
+                    {"porosity": r0["porosity"], "damping": r0["damping"], "n": f["n"], "n_err": f["n_err"], **row},
+                    CREEP_POROSITY_NOTE)
+            else:
+                creep[calibration.creep_key(dim, r0["energy"])] = row
+        if creep != calibration.load().get("creep", {}):
+            calibration.update("creep", creep)
     return 0
 
 

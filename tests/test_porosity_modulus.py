@@ -54,3 +54,22 @@ def test_yade_static_tension_agrees_with_the_linear_solve(scene_runner):
     ratio, _ = material.measure_porosity_modulus((40.0, 1.0, 20.0), 1.0, 2, 0.1, 7, 1.0 / 13.0, 2.0)
     assert r.summary["E_measured_Pa"] == pytest.approx(E * ratio, rel=0.03)
     assert r.manifest["info"]["E_assembly_Pa"] == pytest.approx(1e9, rel=1e-3)
+
+
+def test_creep_constant_of_a_porosity_is_measured_or_refused(tmp_path, scene_runner):
+    cal, porous = tmp_path / "calibration.json", tmp_path / "creep_porosity.json"
+    cal.write_text(json.dumps({"creep": {"2d": {"c": 4.0, "source": "t"}}}))
+    calibration.update_creep_porosity("2d", {"porosity": 0.1, "c": 3.5}, "t", path=str(porous))
+    calibration.update_creep_porosity("2d", {"porosity": 0.1, "c": 3.6}, "t", path=str(porous))   # replaces
+    calibration.update_creep_porosity("2d", {"porosity": 0.05, "c": 3.8}, "t", path=str(porous))
+
+    def c(p, energy="full"):
+        return calibration.creep_constant(2, energy, p, path=str(cal), porous_path=str(porous))
+    assert c(0.0) == c(calibration.CREEP_POROSITY_INTACT) == 4.0
+    assert (c(0.05), c(0.1)) == (3.8, 3.6)
+    assert c(0.07) is None and c(0.1, "deviatoric") is None
+    assert [r["porosity"] for r in json.load(open(porous))["2d"]["rows"]] == [0.05, 0.1]
+    # a scene asked for calibrated creep at an unmeasured porosity refuses before it writes anything
+    r = scene_runner("glen_creep", "porosity=0.07", "t_end=0.01")
+    assert r.rc == 2 and "creep_mode" in r.stderr and "porosity=0.07" in r.stderr, r.stderr
+    assert not os.path.exists(r.out)

@@ -14,6 +14,9 @@ A third table lives in its own file, data/porosity_modulus.json, so that regener
 that reads data/calibration.json stale: the Young's modulus of the lattice with a fraction of its bonds broken at
 start (``porosity``), as a fraction of the intact lattice's, per dimension, from static linear solves of
 blocks over several seeds (yade_scripts/studies/calibrate.py ``part=porosity``, ``make calibrate-porosity``).
+A fourth, data/creep_porosity.json, holds the creep constant c of porous lattices, per dimension and melt energy,
+from raw-mode Glen sweeps under the calving scene's full model (yade_scripts/studies/creep_porosity.py,
+``make calibrate-creep-porous``).
 """
 import json
 import os
@@ -23,6 +26,11 @@ import numpy as np
 PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "data", "calibration.json")
 SECTIONS = ("hcp", "creep")
 POROSITY_PATH = os.path.join(os.path.dirname(PATH), "porosity_modulus.json")
+CREEP_POROSITY_PATH = os.path.join(os.path.dirname(PATH), "creep_porosity.json")
+# porosities up to this take the intact lattice's creep constant (choice: porosity 0.1 moves c by -12 % in 2D,
+# data/creep_porosity.json, so 0.01, the slope scene's, moves it by about 1 %, inside the intact constant's own
+# spread of 4 % over the sweep's stresses)
+CREEP_POROSITY_INTACT = 0.01
 
 
 def load(path=PATH):
@@ -67,11 +75,26 @@ def creep_key(dim, energy="full"):
     return f"{dim}d" if energy == "full" else f"{dim}d_{energy}"
 
 
-def creep_constant(dim, energy="full", path=PATH):
-    """The creep lattice constant c = A_measured / A_raw for the dimension and melt energy
-    (``melt_energy``), or None."""
-    entry = load(path).get("creep", {}).get(creep_key(dim, energy))
+def creep_constant(dim, energy="full", porosity=0.0, path=PATH, porous_path=CREEP_POROSITY_PATH):
+    """The creep lattice constant c = A_measured / A_raw for the dimension, melt energy (``melt_energy``) and
+    porosity, or None where it was not measured: the intact lattice's up to CREEP_POROSITY_INTACT, beyond that
+    only a porosity measured in data/creep_porosity.json (no value is interpolated or carried over)."""
+    if porosity <= CREEP_POROSITY_INTACT:
+        entry = load(path).get("creep", {}).get(creep_key(dim, energy))
+    else:
+        rows = load(porous_path).get(creep_key(dim, energy), {}).get("rows", [])
+        entry = next((r for r in rows if abs(r["porosity"] - porosity) < 1e-9), None)
     return None if entry is None else entry["c"]
+
+
+def update_creep_porosity(key, row, note, path=CREEP_POROSITY_PATH):
+    """Put ``row`` (a dict with ``porosity`` and ``c``) into data/creep_porosity.json under ``key``, replacing a row
+    of the same porosity (atomically)."""
+    d = load(path)
+    d["note"] = note
+    rows = [r for r in d.get(key, {}).get("rows", []) if abs(r["porosity"] - row["porosity"]) > 1e-9]
+    d[key] = {"rows": sorted(rows + [row], key=lambda r: r["porosity"])}
+    _write(d, path)
 
 
 def write_porosity(value, path=POROSITY_PATH):

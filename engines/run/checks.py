@@ -73,9 +73,11 @@ def check_creep(vals):
     if vals.get("creep_read", "yade") == "kinematic" and (dim != 2 or vals.get("creep_fracture", "pass") != "pass"):
         raise ParamError("creep_read", "kinematic is implemented for 2D (dim=2) with creep_fracture=pass only")
     energy = vals.get("melt_energy", "full")
-    if vals["creep_mode"] == "calibrated" and calibration.creep_constant(dim, energy) is None:
-        raise ParamError("creep_mode", f"no creep calibration for {dim}D, melt_energy={energy} in "
-                                       "data/calibration.json (run make calibrate-creep or use raw)")
+    porosity = vals.get("porosity", 0.0)
+    if vals["creep_mode"] == "calibrated" and calibration.creep_constant(dim, energy, porosity) is None:
+        raise ParamError("creep_mode", f"no creep calibration for {dim}D, melt_energy={energy}, porosity={porosity:g} "
+                                       "(data/calibration.json up to porosity 0.01, make calibrate-creep; data/creep_porosity.json "
+                                       "beyond, make calibrate-creep-porous; or use creep_mode=raw)")
 
 
 def check_floor(vals, micro):

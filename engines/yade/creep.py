@@ -152,7 +152,8 @@ class Creep:
         pk, mp = sim.setup.packing, sim.setup.micro
         mode = options.pop("mode", "calibrated")
         # calibrated: the constant exists (engines/run/checks.py refused the run otherwise)
-        c = calibration.creep_constant(pk.dim, options.get("energy", "full")) if mode == "calibrated" else 1.0
+        c = (calibration.creep_constant(pk.dim, options.get("energy", "full"), sim.vals.get("porosity", 0.0))
+             if mode == "calibrated" else 1.0)
         V = pk.cell_volume * pk.n / max(1, sim.runner.info["bonds_initial"])
         c_p = sim.runner.info.get("p_wave_speed")
         t_el = max(pk.size) / c_p if c_p else 0.0

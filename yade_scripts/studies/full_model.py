@@ -65,17 +65,17 @@ def cases():
     return c
 
 
-def full_words(scene, words, damping=True):
+def full_words(scene, words, damping=True, porosity=POROSITY):
     """The full model's words for a case: the porosity, E so that the assembly keeps the scene's modulus, and
     (``damping``) the dashpot in place of local damping."""
     tab = launch.load_scene(scene).TABLE
     vals = {**{k: p.default for k, p in tab.items()}, **dict(w.split("=", 1) for w in words)}
     dim = int(vals.get("dim", 2))
-    f = calibration.porosity_factor(dim, POROSITY)
+    f = calibration.porosity_factor(dim, porosity)
     if f is None:
-        raise ParamError("porosity", f"no measured modulus at {POROSITY} in {dim}D (make calibrate-porosity)")
+        raise ParamError("porosity", f"no measured modulus at {porosity:g} in {dim}D (make calibrate-porosity)")
     E = float(vals["E"]) / f
-    extra = FULL if damping else [f"porosity={POROSITY}"]
+    extra = ([w for w in FULL if not w.startswith("porosity=")] if damping else []) + [f"porosity={porosity:g}"]
     return words + extra + [f"E={E:.6g}"]
 
 
