@@ -27,9 +27,10 @@ PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "dat
 SECTIONS = ("hcp", "creep")
 POROSITY_PATH = os.path.join(os.path.dirname(PATH), "porosity_modulus.json")
 CREEP_POROSITY_PATH = os.path.join(os.path.dirname(PATH), "creep_porosity.json")
-# porosities up to this take the intact lattice's creep constant (choice: porosity 0.1 moves c by -12 % in 2D,
-# data/creep_porosity.json, so 0.01, the slope scene's, moves it by about 1 %, inside the intact constant's own
-# spread of 4 % over the sweep's stresses)
+# porosities up to this take the intact lattice's creep constant (choice: porosity 0.1 moves the 2D c by -2 % with
+# the full melt energy and -11 % with the deviatoric one, data/creep_porosity.json against data/calibration.json,
+# so 0.01, the slope scene's, moves it by about 1 %, inside the intact constant's own spread of 4-6 % over the
+# sweep's stresses)
 CREEP_POROSITY_INTACT = 0.01
 
 
