@@ -122,9 +122,9 @@ calibrate-creep: setup
 
 # make calibrate-creep-porous: c of the lattice with a tenth of its bonds broken at start, under the calving scene's
 # full model (E raised by the porosity's softening, C' as a dashpot, no local damping), raw 2D sweep at
-# A_raw = 2e-20 without mass scaling, both melt energies (yade_scripts/studies/creep_porosity.py, about 30 CPU-min)
-# -> data/creep_porosity.json, which scenes read at porosity 0.1 (kept out of data/calibration.json, so that it
-# does not make every creep run stale).
+# A_raw = 2e-20 without mass scaling, both melt energies (yade_scripts/studies/creep_porosity.py; measured: 8 runs,
+# 11 min on one core beside two other runs) -> data/creep_porosity.json, which scenes read at porosity 0.1 (kept
+# out of data/calibration.json, so that it does not make every creep run stale).
 calibrate-creep-porous: setup
 	$(PY) -m yade_scripts.studies.creep_porosity jobs=$(if $(jobs),$(jobs),2)
 

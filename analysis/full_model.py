@@ -18,6 +18,7 @@ import pandas as pd
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import glen_fit  # noqa: E402
 from analysis.run_folder import RunFolder, RunFolderError  # noqa: E402
+from engines.model import calibration  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -61,6 +62,10 @@ def measure(root):
     glen = glen_common(root)
     for m in MODELS:
         d = out[m]
+        r, _ = run(root, m, "fig4")       # the creep constants its porosity reads (the scenes' lookup)
+        c = {e: calibration.creep_constant(2, e, r.params.get("porosity", 0.0)) for e in ("full", "deviatoric")} if r else {}
+        if c and all(v is not None for v in c.values()):
+            d["creep_c"] = c
         mods = []
         for s in (1, 2, 3):
             r, why = run(root, m, f"modulus_seed{s}")
@@ -102,6 +107,10 @@ def measure(root):
     return out, missing
 
 
+def cpair(c):
+    return f"{c['full']:.2f} / {c['deviatoric']:.2f}"
+
+
 def pct(x, nd=1):
     return "–" if x is None else f"{100 * x:+.{nd}f} %"
 
@@ -127,6 +136,8 @@ def render(res, missing, runs):
          g(F, "glen", lambda x: f"{x['n']:.2f} ± {x['n_err']:.2f}")),
         ("Glen's A at n = 3", "A asked", g(D, "glen", lambda x: pct(x["A_rel"])),
          g(F, "glen", lambda x: pct(x["A_rel"]))),
+        ("creep constant c read (2D; melt energy full / deviatoric)", "raw sweep (make calibrate-creep, -porous)",
+         g(D, "creep_c", cpair), g(F, "creep_c", cpair)),
     ]
     for t in FIG4_YEARS:
         k = f"{t:g}"
@@ -149,7 +160,12 @@ def render(res, missing, runs):
              "scene's local damping under both). No case here breaks a bond by bending, so HiDEM's fracture rule "
              "(the calving scene's) does not enter. The Glen sweep runs its lowest stresses mass-scaled, which the scenes "
              "refuse with the dashpot (it would weaken C′ against the inertia), so both models' Glen fits rest on the "
-             "stresses the full model ran. Each number is against one from outside the code.", "",
+             "stresses the full model ran. The creep runs read the creep constant c of their porosity: the intact "
+             "lattice's (`data/calibration.json`, `make calibrate-creep`) under the defaults, porosity 0.1's "
+             "(`data/creep_porosity.json`, `make calibrate-creep-porous`, measured on the raw sweep under this full "
+             "model) under the full model. Under both, c was measured on these Glen stresses (in raw mode), so Glen's "
+             "A is a consistency check of the calibration; Fig. 4 against the FEM, on which c was not measured, is the "
+             "validation. Each number is against one from outside the code.", "",
              "| result | reference | defaults | full model |", "|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows]
     if cost:
