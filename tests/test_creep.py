@@ -79,8 +79,9 @@ def test_refreezing_rate(scene_runner):
     Estimator: refreezing events / integral of the loose-contact count over time, which does not
     depend on contacts the settling pile makes or loses.  About 350 events: Poisson error 5 %."""
     lam_f = 5.0
-    r = scene_runner("block", "Lx=24", "Lz=10", "porosity=0.999", "creep=1", "melt=0", f"refreeze_rate={lam_f}",
-                     "melt_period=10", "t_end=0.5", "record_every=0.01")
+    # creep_mode=raw: no creep constant is measured at this porosity (calibrated runs are refused), and none enters
+    r = scene_runner("block", "Lx=24", "Lz=10", "porosity=0.999", "creep=1", "creep_mode=raw", "melt=0",
+                     f"refreeze_rate={lam_f}", "melt_period=10", "t_end=0.5", "record_every=0.01")
     assert r.rc == 0, r.stderr
     ts = pd.read_csv(r.out + "/timeseries.csv")
     t, loose, frozen = ts["t"].to_numpy(), ts["loose"].to_numpy(), ts["refrozen"].to_numpy()
@@ -93,8 +94,9 @@ def test_refreezing_rate(scene_runner):
 
 
 def test_creep_restart_equals_uninterrupted(scene_runner):
-    words = ["Lx=8", "Lz=8", "creep=1", "A=5e-18", "melt_period=5", "record_every=0.01", "porosity=0.05",
-             "melt_mode=break", "refreeze_rate=20", "creep_read=yade"]   # (kinematic: tests/test_creep_kinematic.py)
+    # creep_mode=raw: no creep constant is measured at porosity 0.05 (calibrated runs are refused)
+    words = ["Lx=8", "Lz=8", "creep=1", "creep_mode=raw", "A=5e-18", "melt_period=5", "record_every=0.01",
+             "porosity=0.05", "melt_mode=break", "refreeze_rate=20", "creep_read=yade"]   # (kinematic: tests/test_creep_kinematic.py)
     full = scene_runner("block", *words, "t_end=0.3", sub="full")
     half = scene_runner("block", *words, "t_end=0.15", sub="split")
     rest = scene_runner("block", *words, "t_end=0.3", "restart=1", sub="split")

@@ -115,8 +115,8 @@ def test_kinematic_restart_equals_uninterrupted(scene_runner, words):
     """Broken and refreezing bonds (melt_mode=break), and relaxing ones, under the kinematic pass:
     a run restarted from its checkpoint writes the uninterrupted run's timeseries (the owned
     arrays, their reference states and the refreezing clock are saved with the checkpoint)."""
-    words = ["Lx=8", "Lz=8", "creep=1", "A=5e-18", "melt_period=5", "record_every=0.01", "porosity=0.05",
-             "creep_read=kinematic", *words]
+    words = ["Lx=8", "Lz=8", "creep=1", "creep_mode=raw", "A=5e-18", "melt_period=5", "record_every=0.01",
+             "porosity=0.05", "creep_read=kinematic", *words]      # raw: no c is measured at porosity 0.05
     full = scene_runner("block", *words, "t_end=0.3", sub="full")
     half = scene_runner("block", *words, "t_end=0.15", sub="split")
     rest = scene_runner("block", *words, "t_end=0.3", "restart=1", sub="split")

@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+from . import portable
+
 # With flips: the largest relative change of a rest length one melt may make for the area
 # (keep_area) [-].  Fig. 4 spreading block (README): 2e-4, 1e-4 and 5e-5 measured; without a
 # bound the flips rang the lattice (stopped as unstable at 4.0-4.8 yr), at 2e-4 it slumped after 5 yr.
@@ -81,7 +83,7 @@ def melt_rates(energy, coef):
 
 def melt_probability(lam, dt):
     """Probability 1 - exp(-lambda dt) that a bond of melt rate lambda [1/s] melts in dt [s]."""
-    return -np.expm1(-np.asarray(lam, dtype=float) * dt)
+    return -portable.expm1(-np.asarray(lam, dtype=float) * dt)
 
 
 def refreeze_probability(rate, dt):
@@ -260,7 +262,7 @@ def flip_plan(ij, tri, pos, L, touching, flip_angle):
     e1 = np.column_stack([va, vb, vc]).ravel()
     e2 = np.column_stack([vb, vc, va]).ravel()
     u, w = pos[e1] - pos[opp], pos[e2] - pos[opp]
-    ang = np.arctan2(np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]), (u * w).sum(1))
+    ang = portable.arctan2(np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]), (u * w).sum(1))
     cnt = np.bincount(edge, minlength=m)
     tot = np.bincount(edge, weights=ang, minlength=m)
     cand = np.nonzero((cnt == 2) & (tot > math.pi + flip_angle))[0]
@@ -314,7 +316,7 @@ def wrap_angle(x):
 def body_angles_2d(qy, qw):
     """Rotation angles [rad] about y of 2D particles (rotations about y only) from the y and w
     components of their orientation quaternions."""
-    return 2.0 * np.arctan2(np.asarray(qy, dtype=float), np.asarray(qw, dtype=float))
+    return 2.0 * portable.arctan2(np.asarray(qy, dtype=float), np.asarray(qw, dtype=float))
 
 
 def bond_frame_2d(ij, pos):
@@ -325,7 +327,7 @@ def bond_frame_2d(ij, pos):
     d = pos[ij[:, 1]] - pos[ij[:, 0]]
     dist = np.hypot(d[:, 0], d[:, 1])
     nrm = d / dist[:, None]
-    return dist, np.arctan2(d[:, 0], d[:, 1]), np.column_stack([nrm[:, 1], -nrm[:, 0]])
+    return dist, portable.arctan2(d[:, 0], d[:, 1]), np.column_stack([nrm[:, 1], -nrm[:, 0]])
 
 
 def shear_displacement_2d(us_ref, phi, phi_ref, th1, th1_ref, th2, th2_ref, r1, r2):
