@@ -316,8 +316,8 @@ CALVING_MODULUS_REF = $(wildcard $(foreach e,1e-4 1.5e-4 2e-4,$(RUNS)/calving_ov
 $(eval $(call calving_page_study,calving_modulus,modulus,2,$$(CALVING_MODULUS_REF)))
 # make calving-validation: the checks on calving.py's default cell (the full model above at eps_c = 1.5e-4) that its
 # choice on seeds 1-3 never saw: the paper's eps_c = 3e-4 (seeds 1-3), the same block settled first (no bond breaks
-# before fracture_start = 10 s, t_end 30 s; seeds 1-3) and held-out seeds 4-6 (data/calving_validation.table, about
-# 12 min a run alone on a core, 18 min for the settled ones), then report/calving_validation.md and
+# before fracture_start = 10 s, t_end 30 s; seeds 1-3) and held-out seeds 4-6 (data/calving_validation.table;
+# measured: 952-1308 s a run, 1109-1823 s settled, three runs on two cores), then report/calving_validation.md and
 # figures/calving_validation_spectra.png, with make calving-modulus's 1.5e-4 runs beside them where they exist.
 CALVING_VALIDATION_REF = $(wildcard $(RUNS)/calving_modulus/hidem_dashpot_L60_drop15_p0.1_E1.35e9_e1.5e-4_seed*)
 $(eval $(call calving_page_study,calving_validation,validation,2,$$(CALVING_VALIDATION_REF)))
