@@ -18,13 +18,16 @@ def test_readme_quotes_the_validation_page():
     held = [r for r in runs if r["eps_c"] == 1.5e-4 and "settled" not in r["change"]]
     settled = [r for r in runs if "settled" in r["change"]]
     strong = [r for r in runs if r["eps_c"] == 3e-4]
-    assert len(held) == len(settled) == len(strong) == 3, "the page is missing runs of data/calving_validation.table"
+    mid = sorted((r for r in runs if r["eps_c"] == 2e-4), key=lambda r: r["seed"])
+    assert len(held) == len(settled) == len(strong) == len(mid) == 3, \
+        "the page is missing runs of data/calving_validation.table"
     s = bullet()
     meet = lambda rs: sum(all(r["criteria"].values()) for r in rs)  # noqa: E731
     late = next(c for c in doc["cells"] if c["eps_c"] == 1.5e-4 and "settled" not in c["change"])["pooled"]["late"]
     quoted = [f"{meet(held)} of 3",
               ", ".join(str(r["bonds_broken"]) for r in sorted(strong, key=lambda r: r["seed"])) + " bonds",
               ", ".join(str(r["bonds_broken"]) for r in sorted(settled, key=lambda r: r["seed"])) + " bonds",
-              f"{late['tau']:.2f} ± {late['tau_err']:.2f}", f"p = {late['lr_p']:.3f}"]
+              f"{late['tau']:.2f} ± {late['tau_err']:.2f}", f"p = {late['lr_p']:.3f}",
+              "2e-4 " + " ".join(r["classes"][-1][1][0].upper() for r in mid)]
     missing = [q for q in quoted if q not in s]
     assert not missing, f"README's validation bullet does not quote report/calving_validation.json: {missing}\n{s}"
