@@ -18,7 +18,6 @@ import pandas as pd
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from analysis import glen_fit  # noqa: E402
 from analysis.run_folder import RunFolder, RunFolderError  # noqa: E402
-from engines.model import calibration  # noqa: E402
 from engines.run import params  # noqa: E402
 
 PARAMS = {
@@ -62,10 +61,6 @@ def measure(root):
     glen = glen_common(root)
     for m in MODELS:
         d = out[m]
-        r, _ = run(root, m, "fig4")       # the creep constants its porosity reads (the scenes' lookup)
-        c = {e: calibration.creep_constant(2, e, r.params.get("porosity", 0.0)) for e in ("full", "deviatoric")} if r else {}
-        if c and all(v is not None for v in c.values()):
-            d["creep_c"] = c
         mods = []
         for s in (1, 2, 3):
             r, why = run(root, m, f"modulus_seed{s}")
@@ -96,6 +91,11 @@ def measure(root):
             d["glen"] = {"n": f["n"], "n_err": f["n_err"], "A_rel": f["A_n3"] / rows[0]["A_req"] - 1.0,
                          "runs": len(ok), "wall_s": float(sum(wall(RunFolder(p)) for p in ok))}
         r, why = run(root, m, "fig4")
+        # the creep constants the runs used (their manifests): the Glen sweep's melt energy is full, Fig. 4's deviatoric
+        creeps = [RunFolder(p).manifest["info"]["creep"] for p in ok[:1]] + ([r.manifest["info"]["creep"]] if r else [])
+        used = {c["melt_energy"]: c["lattice_constant_c"] for c in creeps}
+        if set(used) == {"full", "deviatoric"}:
+            d["creep_c"] = used
         cmp = os.path.join(root, m, "fig4", "compare", "fig4_compare.csv")
         if r is None or not os.path.exists(cmp):
             missing.append(why or f"{cmp}: missing")

@@ -139,19 +139,20 @@ def main(argv):
         plot(groups, fits, opts["fig"])
     if opts["calibrate"]:
         from engines.model import calibration
-        creep = dict(calibration.load().get("creep", {}))
+        before = calibration.load().get("creep", {})
+        creep = dict(before)
         for dim, f in fits.items():
             r0 = f["runs"][0]
             row = {"c": f["c_measured"], "source": opts["source"] + ": " + ", ".join(
                 f"tau={r['tau']:.3g} Pa c={r['rate'] / r['tau'] ** 3 / r['A_raw']:.3f}" for r in f["runs"])}
-            if r0["porosity"] > calibration.CREEP_POROSITY_INTACT:
+            if calibration.creep_porous(r0["porosity"]):
                 calibration.update_creep_porosity(
                     calibration.creep_key(dim, r0["energy"]),
                     {"porosity": r0["porosity"], "damping": r0["damping"], "n": f["n"], "n_err": f["n_err"], **row},
                     CREEP_POROSITY_NOTE)
             else:
                 creep[calibration.creep_key(dim, r0["energy"])] = row
-        if creep != calibration.load().get("creep", {}):
+        if creep != before:
             calibration.update("creep", creep)
     return 0
 

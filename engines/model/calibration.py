@@ -80,12 +80,22 @@ def creep_constant(dim, energy="full", porosity=0.0, path=PATH, porous_path=CREE
     """The creep lattice constant c = A_measured / A_raw for the dimension, melt energy (``melt_energy``) and
     porosity, or None where it was not measured: the intact lattice's up to CREEP_POROSITY_INTACT, beyond that
     only a porosity measured in data/creep_porosity.json (no value is interpolated or carried over)."""
-    if porosity <= CREEP_POROSITY_INTACT:
+    if not creep_porous(porosity):
         entry = load(path).get("creep", {}).get(creep_key(dim, energy))
     else:
         rows = load(porous_path).get(creep_key(dim, energy), {}).get("rows", [])
-        entry = next((r for r in rows if abs(r["porosity"] - porosity) < 1e-9), None)
+        entry = next((r for r in rows if _same_porosity(r["porosity"], porosity)), None)
     return None if entry is None else entry["c"]
+
+
+def creep_porous(porosity):
+    """Whether a lattice of this porosity needs its own creep constant (data/creep_porosity.json) rather than the
+    intact lattice's (data/calibration.json)."""
+    return porosity > CREEP_POROSITY_INTACT
+
+
+def _same_porosity(p, q):
+    return abs(p - q) < 1e-9
 
 
 def update_creep_porosity(key, row, note, path=CREEP_POROSITY_PATH):
@@ -93,7 +103,7 @@ def update_creep_porosity(key, row, note, path=CREEP_POROSITY_PATH):
     of the same porosity (atomically)."""
     d = load(path)
     d["note"] = note
-    rows = [r for r in d.get(key, {}).get("rows", []) if abs(r["porosity"] - row["porosity"]) > 1e-9]
+    rows = [r for r in d.get(key, {}).get("rows", []) if not _same_porosity(r["porosity"], row["porosity"])]
     d[key] = {"rows": sorted(rows + [row], key=lambda r: r["porosity"])}
     _write(d, path)
 
