@@ -24,9 +24,10 @@ def expm1(x):
     m = np.maximum(ex + 1, 0)
     y = np.ldexp(x, -m)
     e = np.full_like(y, _INV_FACT[-1])
-    for c in reversed(_INV_FACT[:-1]):
-        e = e * y + c
-    e = e * y
+    for c in reversed(_INV_FACT[:-1]):     # Horner, in place (the same operations in the same order)
+        e *= y
+        e += c
+    e *= y
     for i in range(int(m.max(initial=0))):
         more = m > i
         e = np.where(more, e * (e + 2.0), e)
@@ -36,13 +37,20 @@ def expm1(x):
 def _atan_unit(t):
     """atan(t) for 0 <= t <= 1: two half-angle reductions t / (1 + sqrt(1 + t^2)) (to t <= tan(pi/16)),
     then the odd series."""
-    for _ in range(2):
-        t = t / (1.0 + np.sqrt(1.0 + t * t))
-    t2 = t * t
+    w = np.empty_like(t)
+    for _ in range(2):                     # in place: the same operations in the same order as
+        np.multiply(t, t, out=w)           # t / (1 + sqrt(1 + t^2)), without temporaries
+        w += 1.0
+        np.sqrt(w, out=w)
+        w += 1.0
+        t = t / w
+    t2 = np.multiply(t, t, out=w)
     s = np.full_like(t, (-1.0) ** (_ATAN_TERMS - 1) / (2 * _ATAN_TERMS - 1))
     for k in range(_ATAN_TERMS - 2, -1, -1):
-        s = s * t2 + (-1.0) ** k / (2 * k + 1)
-    return 4.0 * t * s
+        s *= t2
+        s += (-1.0) ** k / (2 * k + 1)
+    s *= 4.0 * t
+    return s
 
 
 def arctan2(y, x):

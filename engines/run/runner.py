@@ -52,6 +52,7 @@ class Runner:
 
     def __init__(self, scene, table, vals, given, root):
         self.scene = scene
+        self._step_pos = None
         self.table = table
         self.p = vals
         self.given = given
@@ -151,6 +152,17 @@ class Runner:
 
     def positions(self):
         return particle_positions(len(self.ids))
+
+    def step_positions(self):
+        """The particles' positions [m] at the start of this step (O.iter), read from YADE once per step: for
+        the Python engines placed before NewtonIntegrator (HiDEM's fracture rule, the dashpot), which all see
+        the same positions.  An engine after the integrator must call positions().  Read-only."""
+        it = self.O.iter
+        if self._step_pos is None or self._step_pos[0] != it:
+            pos = self.positions()
+            pos.flags.writeable = False
+            self._step_pos = (it, pos)
+        return self._step_pos[1]
 
     def epot(self, pos):
         g = np.asarray(self.newton.gravity)    # (no BLAS: the same bits on every CPU)

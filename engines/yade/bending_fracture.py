@@ -30,8 +30,9 @@ from .fracture_start import HELD
 class BendingFracture:
     name = "bending_fracture"
 
-    def __init__(self, O, n, arm, t_start=0.0):
+    def __init__(self, O, n, arm, t_start=0.0, positions=None):
         self.O = O
+        self.positions = positions or (lambda: particle_positions(self.n))
         self.n = int(n)
         self.arm = float(arm)
         self.t_start = float(t_start)
@@ -72,7 +73,7 @@ class BendingFracture:
 
     def loads(self):
         """Each recorded bond's load [m] now (HiDEM's stretch plus bending)."""
-        x = particle_positions(self.n)[:, (0, 2)]
+        x = self.positions()[:self.n, (0, 2)]
         th = self._angles()
         i, j = self.ij[:, 0], self.ij[:, 1]
         d = np.hypot(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1])
@@ -122,7 +123,8 @@ def engine(sim):
     v = sim.vals
     if v.get("fracture_rule", "yade") != "hidem":
         return None
-    f = BendingFracture(sim.O, sim.setup.packing.n, v["bend_arm"], v.get("fracture_start", 0.0))
+    f = BendingFracture(sim.O, sim.setup.packing.n, v["bend_arm"], v.get("fracture_start", 0.0),
+                        sim.runner.step_positions)
     runner = sim.py_engine(f)
     if not sim.resumed:
         held = f.hold()

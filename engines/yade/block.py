@@ -21,7 +21,9 @@ stiffness), ``frictionless`` (rigid, no friction) and ``soft`` (linear normal an
 tangential springs floor_kn, floor_ks per particle contact, Coulomb-limited by
 floor_friction: the paper's "muddy sea floor").
 """
+import itertools
 import math
+import operator
 
 import numpy as np
 
@@ -153,11 +155,15 @@ def particle_positions(n):
     return np.column_stack([np.asarray(yu.coordsAndDisplacements(ax)[0]) for ax in range(3)])[:n]
 
 
+_ORI, _QY_QW = operator.attrgetter("ori"), operator.itemgetter(1, 3)
+
+
 def particle_angles_2d(states):
     """Rotation angles about y [rad] of 2D particles (they rotate about y only), from their ``State`` objects
-    (cached by the caller: reading them is per body, YADE 2023.02a has no bulk accessor)."""
-    ori = [st.ori for st in states]
-    return body_angles_2d([o[1] for o in ori], [o[3] for o in ori])
+    (cached by the caller: reading them is per body, YADE 2023.02a has no bulk accessor); each quaternion's
+    y and w components are gathered by C-level getters into one flat array (no Python loop)."""
+    q = np.fromiter(itertools.chain.from_iterable(map(_QY_QW, map(_ORI, states))), float, 2 * len(states))
+    return body_angles_2d(q[0::2], q[1::2])
 
 
 def intact_bonds(O, n):

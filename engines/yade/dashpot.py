@@ -50,7 +50,7 @@ class Dashpot:
     def step(self):
         t0 = time.perf_counter()
         O = self.O
-        x = self.runner.positions()
+        x = self.runner.step_positions()
         if self.x_prev is None or O.dt <= 0:
             self.x_prev = x
             return
@@ -61,7 +61,7 @@ class Dashpot:
         if len(self.pairs):
             F = dashpot_forces(x, v, self.pairs, self.c, self.full)
             add = O.forces.addF
-            for k, fk in enumerate(F.tolist()):
+            for k, fk in enumerate(zip(*F.T.tolist())):    # rows as tuples of floats: no list per row
                 add(k, fk)
         self.calls += 1
         self.wall += time.perf_counter() - t0

@@ -78,10 +78,10 @@ class Water:
         self._send(np.nonzero(np.abs(self.F).sum(axis=1) > 0)[0], self.F)
 
     def _send(self, idx, F):
-        """Hand the rows ``idx`` of ``F`` [N] to YADE as the particles' permanent forces (as lists:
-        3x faster than tuples of numpy floats, and the same bits)."""
+        """Hand the rows ``idx`` of ``F`` [N] to YADE as the particles' permanent forces (as tuples of Python
+        floats, made in C by zip from one list per axis: the same bits as numpy's, without a list per row)."""
         setf = self.O.forces.setPermF
-        for i, Fi in zip(idx.tolist(), F[idx].tolist()):
+        for i, Fi in zip(idx.tolist(), zip(*F[idx].T.tolist())):
             setf(i, Fi)
 
     def report(self):
