@@ -45,7 +45,7 @@ help:
 	@echo "make calving-overhang the bed drop lengthened to a 12-18 m overhang at eps_c = 1e-4 to 5e-4, blocks 30-60 m long, settled and at a = 0.5 m too (issue 16) -> report/calving_overhang.md, Figs. 2 and 3A of the 60 m block"
 	@echo "make full-model  the static modulus, Poisson ratio, failure strain, Archimedes draft, Glen sweep and Fig. 4 under issue 16's full model beside the defaults -> report/full_model.md"
 	@echo "make calving-modulus  the full model at porosity 0.1 with the assembly at the paper's E = 1e9 Pa, eps_c 1e-4 and 1.5e-4, three seeds (issue 16) -> report/calving_modulus.md"
-	@echo "make calving-validation  calving.py's default cell at eps_c 2e-4 and the paper's 3e-4, settled first, and held-out seeds 4-6 (issue 16) -> report/calving_validation.md"
+	@echo "make calving-validation  calving.py's default cell at eps_c 1.75e-4, 2e-4 and the paper's 3e-4, settled first, held-out seeds 4-9, and at a = 0.5 m (issue 16) -> report/calving_validation.md"
 	@echo "make calving-robust  the bed-drop cell that calves at 20 s, at a = 0.5 m (local damping, D from C', the dashpot C'), the paper's geometry at a = 0.5 m, and porosity 0.1 (issue 16) -> report/calving_robust.md"
 	@echo "make calving-3d  3D calving slab (30 x 10 x 30 m), three seeds, fragment spectrum against Eq. 2 (D = 3) beside 2D -> report/calving_3d.md, figures/calving_3d.png"
 	@echo "make calving-3d-checks  the 3D slab at a = 1 m (to 3 s) and with C'-derived damping (to 2 s), seed 1 (shown by make calving-3d when present)"
@@ -315,9 +315,10 @@ $(FIG)/calving_overhang_fig3a.png: $(RUNS)/calving_overhang/.done $(call deps,an
 CALVING_MODULUS_REF = $(wildcard $(foreach e,1e-4 1.5e-4 2e-4,$(RUNS)/calving_overhang/hidem_dashpot_L60_drop15_p0.1_e$(e)_seed*))
 $(eval $(call calving_page_study,calving_modulus,modulus,2,$$(CALVING_MODULUS_REF)))
 # make calving-validation: the checks on calving.py's default cell (the full model above at eps_c = 1.5e-4) that its
-# choice on seeds 1-3 never saw: eps_c = 2e-4 and the paper's 3e-4 (seeds 1-3), the same block settled first (no bond breaks
-# before fracture_start = 10 s, t_end 30 s; seeds 1-3) and held-out seeds 4-6 (data/calving_validation.table;
-# measured: 952-1308 s a run, 1109-1823 s settled, three runs on two cores), then report/calving_validation.md and
+# choice on seeds 1-3 never saw: eps_c = 1.75e-4, 2e-4 and the paper's 3e-4 (seeds 1-3), the same block settled first (no
+# bond breaks before fracture_start = 10 s, t_end 30 s; seeds 1-3), held-out seeds 4-9 and a = 0.5 m (seed 1; about 16x
+# the cost of a = 1 m) (data/calving_validation.table; measured: 952-1308 s a run, 1109-1823 s settled, three runs on two
+# cores; 840-900 s two at a time after the faster engines), then report/calving_validation.md and
 # figures/calving_validation_spectra.png, with make calving-modulus's 1.5e-4 runs beside them where they exist.
 CALVING_VALIDATION_REF = $(wildcard $(RUNS)/calving_modulus/hidem_dashpot_L60_drop15_p0.1_E1.35e9_e1.5e-4_seed*)
 $(eval $(call calving_page_study,calving_validation,validation,2,$$(CALVING_VALIDATION_REF)))

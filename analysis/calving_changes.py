@@ -132,9 +132,11 @@ INTRO = {
                    "(`yade_scripts/calving.py` at its defaults: the full model at porosity 0.1, E = 1.35e9 Pa, "
                    "ε_c = 1.5e-4, the 60 m block whose front 15 m stands over a floor 10 m deeper, in 20 m of water, "
                    "a = 1 m, the paper's start, t_end = 20 s, early spectrum at 5 s). That cell was chosen on seeds 1-3 "
-                   "(`make calving-modulus`, shown below it where its runs exist). Here: ε_c = 2e-4 and the paper's "
-                   "3e-4, seeds 1-3; *settled*: no bond can break before `fracture_start` = 10 s (t_end 30 s, early spectrum at "
-                   "15 s), the control beside the paper's start; and seeds 4-6 of 1.5e-4, held out."),
+                   "(`make calving-modulus`, shown below it where its runs exist). Here: ε_c = 1.75e-4, 2e-4 and the "
+                   "paper's 3e-4, seeds 1-3; *settled*: no bond can break before `fracture_start` = 10 s (t_end 30 s, early "
+                   "spectrum at 15 s), the control beside the paper's start; seeds 4-9 of 1.5e-4, held out; and a = 0.5 m "
+                   "(seed 1), listed below the tables until it is complete: 4x the particles, and C′ on particles of an "
+                   "eighth of the mass sets a 4x shorter time step, so a run costs about 16x one at a = 1 m."),
 }
 
 
