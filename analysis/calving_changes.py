@@ -412,13 +412,14 @@ def render(results, others, page="changes", pooled=None):
 
 def plot(results, path, page="changes"):
     """The spectra of the runs that have one (see the module's text) into ``path``: one panel per
-    damping, one colour per change (its seeds alike), each run's free fit dashed."""
+    damping, one colour per cell (change and eps_c; its seeds alike), each run's free fit dashed."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     spec = [r for r in results if "spectrum" in r]
     dampings = list(OrderedDict.fromkeys(r["damping"] for r in spec)) or ["–"]
-    changes = list(OrderedDict.fromkeys(r["change"] for r in spec))
+    cells = list(OrderedDict.fromkeys((r["change"], r["eps_c"]) for r in spec))
+    several = len({e for _, e in cells}) > 1
     colours = plt.get_cmap("tab10")
     fig, axes = plt.subplots(1, len(dampings), figsize=(4.2 * len(dampings) + 1.0, 4.2), sharey=True, squeeze=False)
     s_ref = np.array([1.0, 300.0])
@@ -432,9 +433,10 @@ def plot(results, path, page="changes"):
             hi = np.array([b[1] for b in sp["bins"]], float)
             n = np.array([((c >= a) & (c <= b)).sum() for a, b in zip(lo, hi)], float)
             ok = n > 0
-            colour = colours(changes.index(r["change"]) % 10)
-            label = None if r["change"] in labelled else r["change"]
-            labelled.add(r["change"])
+            key = (r["change"], r["eps_c"])
+            colour = colours(cells.index(key) % 10)
+            label = None if key in labelled else (f"ε_c {r['eps_c']:g}: " if several else "") + r["change"]
+            labelled.add(key)
             ax.loglog(np.sqrt(lo * hi)[ok], n[ok] / (hi - lo + 1)[ok], "o-", ms=3, lw=1, color=colour, label=label)
             seen.extend((n[ok] / (hi - lo + 1)[ok]).tolist())
             f = sp["fit"]
