@@ -73,7 +73,8 @@ def run(cfg):
         from types import SimpleNamespace
         from yade.wrapper import PyRunner
         from engines.yade.dashpot import Dashpot
-        sim = SimpleNamespace(O=O, runner=SimpleNamespace(positions=lambda: block.particle_positions(p.n)),
+        read = lambda: block.particle_positions(p.n)  # noqa: E731
+        sim = SimpleNamespace(O=O, runner=SimpleNamespace(positions=read, step_positions=read),
                               setup=SimpleNamespace(packing=p))
         DASHPOT = Dashpot(sim, float(cfg["dashpot"]), full=cfg.get("dashpot_mode", "normal") == "full")
         DASHPOT._pairs()

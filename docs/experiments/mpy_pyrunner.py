@@ -11,7 +11,7 @@ the split) gets, before mpy's split, four PyRunners registered the way engines/r
   real interactions, and the length of engines/yade/block.py ``particle_positions(n)`` (the
   runner's ``positions()``, which the water and dashpot engines read);
 * ``dashpot`` -- the project's own engines/yade/dashpot.py ``Dashpot`` (C' = 1e5 N s/m) with a
-  stub ``sim`` (O, runner.positions, setup.packing.n), placed between the interaction loop and
+  stub ``sim`` (O, runner.positions and step_positions, setup.packing.n), placed between the interaction loop and
   the integrator as the scenes place it;
 * ``water`` -- the project's engines/yade/water.py ``Water`` (level at mid-height), after the
   integrator;
@@ -119,6 +119,7 @@ def main():
     sim.O = O
     sim.runner = Stub()
     sim.runner.positions = lambda: block.particle_positions(n)
+    sim.runner.step_positions = sim.runner.positions     # the dashpot's once-a-step read
     sim.setup = Stub()
     sim.setup.packing, sim.setup.micro = packing, micro
     sim.h = h
