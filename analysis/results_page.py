@@ -620,6 +620,10 @@ CALVING_STUDIES = {
                         "with E = 1.35e9 Pa, which leaves the porous assembly the paper's 1e9 Pa, on the 60 m block's "
                         "15 m overhang at ε_c = 1e-4 and 1.5e-4",
                         "calving, the full model at the paper's modulus (`make calving-modulus`)"),
+    "calving_validation": ("Checks on calving.py's default cell that its choice never saw (`make calving-validation`)",
+                           "The full model's default cell (ε_c = 1.5e-4, chosen on seeds 1-3) on held-out seeds 4-9, at "
+                           "ε_c = 1.75e-4, 2e-4 and the paper's 3e-4, settled first, and at a = 0.5 m",
+                           "calving, checks on the default cell (`make calving-validation`)"),
 }
 
 
@@ -902,7 +906,8 @@ def results(runs, report):
     parts += [stability(report), error_report(report), calving_changes(report), calving_changes(report, "calving_contacts"),
               calving_changes(report, "calving_robust"), calving_changes(report, "calving_disorder"),
               calving_changes(report, "calving_strength"), calving_changes(report, "calving_overhang"),
-              calving_changes(report, "calving_modulus"), weertman(report), spreading_shapes(report),
+              calving_changes(report, "calving_modulus"), calving_changes(report, "calving_validation"),
+              weertman(report), spreading_shapes(report),
               surge_study(report)]
     names = ["verification (make verification)", "Glen's law (make glen)", "melt period (make creep-k)",
              "calving (make fig2 fig3a)", "Fig. 4 (make fig4)", "slope (make fig5 fig6 fig7 fig3b)",
@@ -910,7 +915,7 @@ def results(runs, report):
              "calving contacts (make calving-contacts)", "calving robustness (make calving-robust)",
              "calving disorder (make calving-disorder)", "calving across eps_c (make calving-strength)",
              "calving overhang (make calving-overhang)", "calving at the paper's modulus (make calving-modulus)",
-             "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
+             "calving validation (make calving-validation)", "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
     assert len(names) == len(parts), "one name per part of the page"
     revs = {}
     for m in R.man.values():
