@@ -915,7 +915,8 @@ def results(runs, report):
              "calving contacts (make calving-contacts)", "calving robustness (make calving-robust)",
              "calving disorder (make calving-disorder)", "calving across eps_c (make calving-strength)",
              "calving overhang (make calving-overhang)", "calving at the paper's modulus (make calving-modulus)",
-             "calving validation (make calving-validation)", "Weertman slab (make weertman)", "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
+             "calving validation (make calving-validation)", "Weertman slab (make weertman)",
+             "block shapes (make spreading-shapes)", "surge study (make surge-study)"]
     assert len(names) == len(parts), "one name per part of the page"
     revs = {}
     for m in R.man.values():

@@ -13,7 +13,7 @@ def bench_rows():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) < 6 or not re.match(r"^\d", cells[2]):
             continue
-        shares = {k: int(v) for v, k in ((m.group(2), m.group(1)) for m in re.finditer(r"(\w+) (\d+) %", cells[5]))}
+        shares = {m.group(1): int(m.group(2)) for m in re.finditer(r"(\w+) (\d+) %", cells[5])}
         shares["stock"] = int(cells[4].rstrip(" %"))
         rows[cells[0]] = (float(cells[2].split()[0]), shares)
     return rows
@@ -43,5 +43,6 @@ def test_readme_speed_bullet_quotes_the_bench_page():
         f"cost {min(ratios):.2f}–{max(ratios):.2f}×",
         f"{min(records)}–{max(records)} % of it their",
     ]
-    missing = [q for q in quoted if q.replace("\n  ", " ") not in s.replace("\n  ", " ")]
+    flat = s.replace("\n  ", " ")                  # the bullet's lines joined
+    missing = [q for q in quoted if q not in flat]
     assert len(rows) >= 10 and not missing, f"README's speed bullet does not quote report/bench.md: {missing}\n{s}"

@@ -23,6 +23,7 @@ import time
 import numpy as np
 
 from ..model.dashpot import dashpot_forces
+from .block import vector_rows
 
 
 class Dashpot:
@@ -61,7 +62,7 @@ class Dashpot:
         if len(self.pairs):
             F = dashpot_forces(x, v, self.pairs, self.c, self.full)
             add = O.forces.addF
-            for k, fk in enumerate(zip(*F.T.tolist())):    # rows as tuples of floats: no list per row
+            for k, fk in enumerate(vector_rows(F)):
                 add(k, fk)
         self.calls += 1
         self.wall += time.perf_counter() - t0

@@ -22,6 +22,7 @@ import time
 import numpy as np
 
 from ..model.water import buoyancy_drag
+from .block import vector_rows
 
 
 class Water:
@@ -78,10 +79,9 @@ class Water:
         self._send(np.nonzero(np.abs(self.F).sum(axis=1) > 0)[0], self.F)
 
     def _send(self, idx, F):
-        """Hand the rows ``idx`` of ``F`` [N] to YADE as the particles' permanent forces (as tuples of Python
-        floats, made in C by zip from one list per axis: the same bits as numpy's, without a list per row)."""
+        """Hand the rows ``idx`` of ``F`` [N] to YADE as the particles' permanent forces."""
         setf = self.O.forces.setPermF
-        for i, Fi in zip(idx.tolist(), zip(*F[idx].T.tolist())):
+        for i, Fi in zip(idx.tolist(), vector_rows(F[idx])):
             setf(i, Fi)
 
     def report(self):
